@@ -1,0 +1,270 @@
+//! The case schema as the core receives it: the resolved case of `cases/defaults.toml` (every key
+//! present, temperatures in degrees Celsius as in the file) without its `[output]` table.
+//!
+//! The Python loader (`python/stirsph/case.py`) validates every key with a message naming the key,
+//! its value, what is allowed and the unit; these serde structs (`deny_unknown_fields`) are the
+//! backstop, and [`Case::validate`] repeats the checks the core relies on.
+use serde::{Deserialize, Serialize};
+
+use crate::kernel::KernelKind;
+
+/// Offset between degrees Celsius and kelvin.
+pub const CELSIUS_TO_KELVIN: f64 = 273.15;
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    pub name: String,
+    pub solver: Solver,
+    pub particles: Particles,
+    pub domain: Domain,
+    pub tool: Tool,
+    pub material: Material,
+    pub thermal: Thermal,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum SchemeKind {
+    WcsphVerlet,
+    QuasiStatic,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum EquationOfState {
+    /// P = c^2 rho (paper eq 53).
+    Paper,
+    /// P = c^2 (rho - rho0).
+    Gauge,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViscousForm {
+    /// Morris et al. (1997) with the harmonic-mean viscosity: (mu/rho) Laplacian v, second-moment accurate.
+    Morris,
+    /// Eq 49 with Cleary's 2(d+2) normalisation (consistent with mu Laplacian v).
+    Cleary,
+    /// Eq 49 exactly as printed (coefficient 4 mu_a mu_b/(mu_a+mu_b)).
+    Printed,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum BoundaryVelocity {
+    Extrapolated,
+    Prescribed,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Solver {
+    pub scheme: SchemeKind,
+    pub end_time: f64,
+    pub max_steps: u64,
+    pub inertia_scaling: f64,
+    pub density_variation: f64,
+    pub mach_max: f64,
+    pub equation_of_state: EquationOfState,
+    pub artificial_viscosity: f64,
+    pub xsph: f64,
+    pub viscous_form: ViscousForm,
+    pub boundary_velocity: BoundaryVelocity,
+    pub cfl_acoustic: f64,
+    pub cfl_viscous: f64,
+    pub cfl_thermal: f64,
+    pub cfl_force: f64,
+    pub warn_reynolds: f64,
+    pub warn_mach: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Particles {
+    pub dx: f64,
+    pub h_over_dx: f64,
+    pub kernel: KernelKind,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum DomainKind {
+    FswPlate,
+    Channel,
+    Annulus,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    pub kind: DomainKind,
+    pub length: f64,
+    pub width: f64,
+    pub joint_y: f64,
+    pub outer_radius: f64,
+    pub top_wall_velocity: f64,
+    pub body_force_x: f64,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ToolThermal {
+    Adiabatic,
+    Conducting,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tool {
+    pub radius: f64,
+    pub x0: f64,
+    pub y0: f64,
+    pub travel_speed: f64,
+    pub angular_velocity: f64,
+    pub thermal: ToolThermal,
+    pub density: f64,
+    pub specific_heat: f64,
+    pub conductivity: f64,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViscosityLawKind {
+    Constant,
+    LinearTemperature,
+    SheppardWright,
+    PowerLaw,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    pub library: String,
+    pub density: f64,
+    pub specific_heat: f64,
+    pub conductivity: f64,
+    pub beta: f64,
+    #[serde(rename = "T_melt_C")]
+    pub t_melt_c: f64,
+    pub viscosity_law: ViscosityLawKind,
+    pub viscosity: f64,
+    pub linear_temperature: LinearTemperatureParams,
+    pub sheppard_wright: SheppardWrightParams,
+    pub power_law: PowerLawParams,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinearTemperatureParams {
+    #[serde(rename = "A")]
+    pub a: f64,
+    pub m: f64,
+    #[serde(rename = "T_ref_C")]
+    pub t_ref_c: f64,
+    pub mu_min_fraction: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SheppardWrightParams {
+    pub alpha: f64,
+    pub n: f64,
+    #[serde(rename = "Q")]
+    pub q: f64,
+    #[serde(rename = "A")]
+    pub a: f64,
+    pub strain_rate_min: f64,
+    pub mu_max: f64,
+    pub mu_min: f64,
+    pub softening_range: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct PowerLawParams {
+    #[serde(rename = "K")]
+    pub k: f64,
+    pub n: f64,
+    pub gamma_dot_min: f64,
+    pub mu_max: f64,
+}
+
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Thermal {
+    #[serde(rename = "T0_C")]
+    pub t0_c: f64,
+    pub h_edge: f64,
+    pub h_face: f64,
+    pub thickness: f64,
+}
+
+/// A case the core cannot run, with the dotted key at fault.
+#[derive(Debug, thiserror::Error)]
+#[error("{key} = {value}: {message}")]
+pub struct CaseError {
+    pub key: String,
+    pub value: String,
+    pub message: String,
+}
+
+fn require(ok: bool, key: &str, value: f64, message: &str) -> Result<(), CaseError> {
+    if ok && value.is_finite() {
+        Ok(())
+    } else {
+        Err(CaseError { key: key.into(), value: format!("{value}"), message: message.into() })
+    }
+}
+
+impl Case {
+    /// Parses the JSON form of a resolved case and validates it.
+    pub fn from_json(json: &str) -> Result<Case, CaseError> {
+        let case: Case = serde_json::from_str(json).map_err(|e| CaseError {
+            key: "case".into(),
+            value: "(json)".into(),
+            message: e.to_string(),
+        })?;
+        case.validate()?;
+        Ok(case)
+    }
+
+    /// The checks the core relies on (the Python loader makes them first, with the same keys).
+    pub fn validate(&self) -> Result<(), CaseError> {
+        let s = &self.solver;
+        require(s.end_time > 0.0, "solver.end_time", s.end_time, "allowed > 0 (unit s)")?;
+        require(s.inertia_scaling >= 1.0, "solver.inertia_scaling", s.inertia_scaling, "allowed >= 1 (unit -)")?;
+        require(s.xsph >= 0.0 && s.xsph <= 1.0, "solver.xsph", s.xsph, "allowed in [0, 1] (unit -)")?;
+        let p = &self.particles;
+        require(p.dx > 0.0, "particles.dx", p.dx, "allowed > 0 (unit m)")?;
+        require((1.0..=2.5).contains(&p.h_over_dx), "particles.h_over_dx", p.h_over_dx, "allowed in [1, 2.5] (unit -)")?;
+        let m = &self.material;
+        require(m.density > 0.0, "material.density", m.density, "allowed > 0 (unit kg/m3)")?;
+        require(m.specific_heat > 0.0, "material.specific_heat", m.specific_heat, "allowed > 0 (unit J/(kg K))")?;
+        require(m.conductivity >= 0.0, "material.conductivity", m.conductivity, "allowed >= 0 (unit W/(m K))")?;
+        let t = &self.tool;
+        require(t.radius > 0.0, "tool.radius", t.radius, "allowed > 0 (unit m)")?;
+        let d = &self.domain;
+        match d.kind {
+            DomainKind::FswPlate => {
+                require(d.length > 0.0, "domain.length", d.length, "allowed > 0 (unit m)")?;
+                require(d.width > 0.0, "domain.width", d.width, "allowed > 0 (unit m)")?;
+                let inside = t.x0 - t.radius >= 0.0
+                    && t.x0 + t.radius <= d.length
+                    && t.y0 - t.radius >= 0.0
+                    && t.y0 + t.radius <= d.width;
+                require(inside, "tool.radius", t.radius, "the pin must lie inside the plate (unit m)")?;
+                let per = 2.0 * std::f64::consts::PI * t.radius / p.dx;
+                require(per >= 10.0, "particles.dx", p.dx, "must leave at least 10 particles around the pin (unit m)")?;
+            }
+            DomainKind::Channel => {
+                require(d.width >= 4.0 * p.dx, "domain.width", d.width, "allowed >= 4 dx (unit m)")?;
+                require(d.length >= 3.0 * p.dx * p.h_over_dx * 3.0, "domain.length", d.length, "allowed >= 9 h (unit m)")?;
+            }
+            DomainKind::Annulus => {
+                require(d.outer_radius > t.radius + 4.0 * p.dx, "domain.outer_radius", d.outer_radius, "allowed > tool.radius + 4 dx (unit m)")?;
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,65 @@
+//! Energy ledger of a run (verification case V8): heat generated, heat lost, work supplied by the
+//! tool, stored heat, and their mismatch, integrated with the trapezoidal rule that velocity
+//! Verlet applies to the temperature (eq 55), so that a consistent scheme closes it to rounding.
+use serde::{Deserialize, Serialize};
+
+use crate::model::Model;
+use crate::schemes::rates::Loads;
+use crate::sim::State;
+use crate::vec2::dot;
+
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Ledger {
+    /// Integral of the heat generated (J/m).
+    pub heat_j: f64,
+    /// Integral of the losses (J/m).
+    pub loss_j: f64,
+    /// Integral of the mechanical power supplied by the tool and moving walls (J/m).
+    pub work_j: f64,
+    /// Stored heat at t = 0 and now, relative to T0 (J/m).
+    pub stored0_j: f64,
+    pub stored_j: f64,
+    /// Kinetic energy of the scaled system (J/m).
+    pub kinetic_j: f64,
+}
+
+/// Heat stored relative to the ambient temperature: sum m c_p (T - T0), plus a conducting tool.
+pub fn stored_heat(model: &Model, st: &State) -> f64 {
+    let c = model.work_thermal.specific_heat;
+    let mut e: f64 = st.work.mass.iter().zip(&st.work.temp).map(|(m, t)| m * c * (t - model.t0)).sum();
+    if let Some(th) = model.tool_thermal {
+        let rho0 = model.work_thermal.density;
+        e += st.tool.mass.iter().zip(&st.tool.temp).map(|(m, t)| m / rho0 * th.density * th.specific_heat * (t - model.t0)).sum::<f64>();
+    }
+    e
+}
+
+pub fn kinetic_energy(model: &Model, st: &State) -> f64 {
+    0.5 * model.s * st.work.mass.iter().zip(&st.work.v).map(|(m, v)| m * dot(*v, *v)).sum::<f64>()
+}
+
+impl Ledger {
+    pub fn new(model: &Model, st: &State) -> Ledger {
+        let e = stored_heat(model, st);
+        Ledger { stored0_j: e, stored_j: e, kinetic_j: kinetic_energy(model, st), ..Default::default() }
+    }
+
+    /// Adds one step of length dt between the loads at its start and its end.
+    pub fn record(&mut self, model: &Model, st: &State, before: &Loads, after: &Loads, dt: f64) {
+        self.heat_j += 0.5 * dt * (before.heat + after.heat);
+        self.loss_j += 0.5 * dt * (before.loss + after.loss);
+        self.work_j += 0.5 * dt * (before.power + after.power);
+        self.stored_j = stored_heat(model, st);
+        self.kinetic_j = kinetic_energy(model, st);
+    }
+
+    /// (stored - stored0 - (heat - loss)) / heat: the signed fraction of the heat generated that
+    /// the balance misses (0 before any heat).
+    pub fn mismatch(&self) -> f64 {
+        if self.heat_j.abs() > 0.0 {
+            (self.stored_j - self.stored0_j - (self.heat_j - self.loss_j)) / self.heat_j
+        } else {
+            0.0
+        }
+    }
+}

@@ -1,0 +1,24 @@
+//! stirsph-core: the numerical core of stirsph, a meshless (SPH) thermo-mechanical simulator of
+//! friction stir welding after Timesli et al. (the seed paper, `docs/model.md` maps each of its
+//! equations to the code). Pure Rust; the Python package drives it through `crates/stirsph-py`.
+pub mod case;
+pub mod domain;
+pub mod kernel;
+pub mod ledger;
+pub mod material;
+pub mod model;
+pub mod neighbors;
+pub mod particles;
+pub mod physics;
+pub mod probe;
+pub mod schemes;
+pub mod setup;
+pub mod sim;
+pub mod tool;
+pub mod vec2;
+
+#[cfg(test)]
+pub mod testing;
+
+pub use case::Case;
+pub use sim::{RunError, Simulation};

@@ -1,0 +1,179 @@
+//! The constant parameters of a run, derived once from the case: kernel, scaled inertia, sound
+//! speed, equation of state, materials, boundaries and the reference scales of the flow.
+use serde::{Deserialize, Serialize};
+
+use crate::case::{BoundaryVelocity, Case, DomainKind, ToolThermal, CELSIUS_TO_KELVIN};
+use crate::domain::WallShape;
+use crate::kernel::Kernel;
+use crate::material::{Thermal, ViscosityLaw};
+use crate::neighbors::Periodicity;
+use crate::physics::pressure::Eos;
+use crate::physics::viscous_cleary::kappa;
+use crate::tool::ToolMotion;
+use crate::vec2::V2;
+
+/// The rigid pin: motion program and radius of its effective wall.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+pub struct Pin {
+    pub motion: ToolMotion,
+    pub radius: f64,
+}
+
+#[derive(Clone, Debug)]
+pub struct Model {
+    pub dim: usize,
+    pub dx: f64,
+    pub h: f64,
+    pub kernel: Kernel,
+    /// eta^2 = 0.01 h^2, regularisation of 1/r^2 in the pair terms.
+    pub eta2: f64,
+    /// Inertia scaling s (>= 1): a = F / (s m).
+    pub s: f64,
+    pub eos: Eos,
+    /// Wave speed of the scaled system (m/s): sqrt(dP/drho / s).
+    pub c_eff: f64,
+    pub alpha_av: f64,
+    pub xsph: f64,
+    pub kappa: f64,
+    pub viscous_form: crate::case::ViscousForm,
+    pub boundary_velocity: BoundaryVelocity,
+    pub law: ViscosityLaw,
+    pub work_thermal: Thermal,
+    /// The tool's thermal properties when it conducts heat.
+    pub tool_thermal: Option<Thermal>,
+    pub beta: f64,
+    /// Ambient and initial temperature (K).
+    pub t0: f64,
+    /// Melting temperature (K), for warnings.
+    pub t_melt: f64,
+    pub h_edge: f64,
+    pub h_face: f64,
+    pub thickness: f64,
+    pub body_force: V2,
+    pub walls: Option<WallShape>,
+    pub pin: Option<Pin>,
+    pub periodic: Periodicity,
+    /// Box outside which a workpiece particle has escaped.
+    pub bounds: [V2; 2],
+    pub u_ref: f64,
+    pub l_ref: f64,
+    pub mu_ref: f64,
+    pub cfl_acoustic: f64,
+    pub cfl_viscous: f64,
+    pub cfl_thermal: f64,
+    pub cfl_force: f64,
+}
+
+impl Model {
+    pub fn from_case(case: &Case) -> Model {
+        let dim = 2;
+        let p = &case.particles;
+        let dx = p.dx;
+        let h = p.h_over_dx * dx;
+        let kernel = Kernel::new(p.kernel, dim, h);
+        let m = &case.material;
+        let t0 = case.thermal.t0_c + CELSIUS_TO_KELVIN;
+        let law = ViscosityLaw::from_case(m);
+        let d = &case.domain;
+        let t = &case.tool;
+        let rho0 = m.density;
+        let s = case.solver.inertia_scaling;
+        let body_force = [d.body_force_x, 0.0];
+
+        let pin_motion = ToolMotion { centre0: [t.x0, t.y0], velocity: [t.travel_speed, 0.0], omega: t.angular_velocity };
+        let (walls, pin, periodic, u_ref0, l_ref) = match d.kind {
+            DomainKind::FswPlate => (
+                Some(WallShape::Rect { x0: 0.0, x1: d.length, y0: 0.0, y1: d.width }),
+                Some(Pin { motion: pin_motion, radius: t.radius }),
+                Periodicity::none(),
+                t.angular_velocity.abs() * t.radius + t.travel_speed.abs(),
+                t.radius,
+            ),
+            DomainKind::Channel => (
+                Some(WallShape::Slab { y0: 0.0, y1: d.width }),
+                None,
+                Periodicity::periodic_x(0.0, d.length),
+                d.top_wall_velocity.abs(),
+                d.width,
+            ),
+            DomainKind::Annulus => (
+                Some(WallShape::Circle { c: [t.x0, t.y0], r: d.outer_radius }),
+                Some(Pin { motion: ToolMotion { velocity: [0.0, 0.0], ..pin_motion }, radius: t.radius }),
+                Periodicity::none(),
+                t.angular_velocity.abs() * t.radius,
+                d.outer_radius - t.radius,
+            ),
+        };
+        let eps_guess = if l_ref > 0.0 { (u_ref0 / l_ref).max(1e-12) } else { 1.0 };
+        let mu_ref = law.mu_upper_bound(t0, eps_guess);
+        // A body-force-driven channel: the Poiseuille centre velocity F W^2 / (8 nu).
+        let u_body = body_force[0].abs() * l_ref * l_ref * rho0 / (8.0 * mu_ref);
+        let u_ref = u_ref0.max(u_body).max(1e-12);
+        let delta = case.solver.density_variation;
+        let nu_s = mu_ref / (rho0 * s);
+        let c_eff = (u_ref / case.solver.mach_max)
+            .max((nu_s * u_ref / (l_ref * delta)).sqrt())
+            .max((body_force[0].abs() / s * l_ref / delta).sqrt());
+        let eos = Eos { kind: case.solver.equation_of_state, c2: s * c_eff * c_eff, rho0 };
+
+        let (bmin, bmax) = match d.kind {
+            DomainKind::FswPlate | DomainKind::Channel => ([0.0, 0.0], [d.length, d.width]),
+            DomainKind::Annulus => (
+                [t.x0 - d.outer_radius, t.y0 - d.outer_radius],
+                [t.x0 + d.outer_radius, t.y0 + d.outer_radius],
+            ),
+        };
+        let pad = 2.0 * kernel.support_radius();
+        let bounds = [[bmin[0] - pad, bmin[1] - pad], [bmax[0] + pad, bmax[1] + pad]];
+
+        Model {
+            dim,
+            dx,
+            h,
+            kernel,
+            eta2: 0.01 * h * h,
+            s,
+            eos,
+            c_eff,
+            alpha_av: case.solver.artificial_viscosity,
+            xsph: case.solver.xsph,
+            kappa: kappa(case.solver.viscous_form, dim),
+            viscous_form: case.solver.viscous_form,
+            boundary_velocity: case.solver.boundary_velocity,
+            law,
+            work_thermal: Thermal { density: rho0, specific_heat: m.specific_heat, conductivity: m.conductivity },
+            tool_thermal: match t.thermal {
+                ToolThermal::Adiabatic => None,
+                ToolThermal::Conducting => Some(Thermal { density: t.density, specific_heat: t.specific_heat, conductivity: t.conductivity }),
+            },
+            beta: m.beta,
+            t0,
+            t_melt: m.t_melt_c + CELSIUS_TO_KELVIN,
+            h_edge: case.thermal.h_edge,
+            h_face: case.thermal.h_face,
+            thickness: case.thermal.thickness,
+            body_force,
+            walls,
+            pin,
+            periodic,
+            bounds,
+            u_ref,
+            l_ref,
+            mu_ref,
+            cfl_acoustic: case.solver.cfl_acoustic,
+            cfl_viscous: case.solver.cfl_viscous,
+            cfl_thermal: case.solver.cfl_thermal,
+            cfl_force: case.solver.cfl_force,
+        }
+    }
+
+    /// Mach number U_ref / c_eff of the scaled system.
+    pub fn mach(&self) -> f64 {
+        self.u_ref / self.c_eff
+    }
+
+    /// Scaled Reynolds number s rho U_ref L_ref / mu.
+    pub fn reynolds(&self, mu: f64) -> f64 {
+        self.s * self.work_thermal.density * self.u_ref * self.l_ref / mu
+    }
+}

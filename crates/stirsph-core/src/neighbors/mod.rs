@@ -1,0 +1,199 @@
+//! 2D neighbour search: uniform cell grid, CSR neighbour lists, brute-force oracle.
+//!
+//! Design:
+//! * [`CellGrid`] bins the *source* points into square-ish cells of at least the search radius
+//!   with a stable counting sort (count per cell, prefix sum, scatter), so that all neighbours of
+//!   a point lie in the 3x3 cells around it. Its [`CellGrid::sorted_indices`] is the permutation
+//!   that puts a particle set in cell order; [`permute`] applies it to any field.
+//! * [`build_neighbor_list`] gathers, for every *destination* point, the source indices within
+//!   the radius into a [`NeighborList`] (CSR, rows ascending). It runs in parallel over
+//!   destinations with rayon in two passes and without locks or per-row allocations: a count
+//!   pass fills the row lengths, a prefix sum gives the offsets, then every row fills and sorts
+//!   its own slice of one preallocated index array (through a scratch buffer per task of 512
+//!   rows, so that the unpredictable accept test is arithmetic, not a branch). The 3 cells of a
+//!   cell row are contiguous in cell order, so each destination scans 3 runs of candidates (up
+//!   to 6 when x wraps). Reordering particles with the grid's permutation first makes candidate
+//!   reads nearly sequential: 100k points with ~20 neighbours take ~20 ms on 2 cores sorted
+//!   (~45 ms unsorted).
+//! * Optional periodicity along x ([`Periodicity`]) uses the minimum image; the grid then spans
+//!   exactly the period, with at least 3 columns so that the wrapped 3-column stencil never
+//!   visits a column twice.
+//! * [`brute_force_neighbor_list`] is the O(N M) oracle. Both searches decide a pair with the
+//!   same expression |min_image(x_i - x_j)|^2 < radius^2, so their lists are identical, not
+//!   merely close.
+//!
+//! Dest and source sets may differ (pairs between particle sets); `same_set` leaves out j == i.
+
+mod brute_force;
+mod cell_grid;
+mod neighbor_list;
+mod periodicity;
+
+#[cfg(test)]
+mod tests;
+
+pub use brute_force::brute_force_neighbor_list;
+pub use cell_grid::CellGrid;
+pub use neighbor_list::NeighborList;
+pub use periodicity::Periodicity;
+
+use rayon::prelude::*;
+
+/// Destinations per parallel task in [`build_neighbor_list`].
+const ROWS_PER_TASK: usize = 512;
+
+/// Cell-grid search, parallel over destinations with rayon (count pass + fill pass, no locks).
+/// `grid` was built over `src` with the same `per`, and `radius <= grid.cell_size()`.
+/// `same_set`: dest and src are the same array, and j == i is left out.
+/// Row i lists, ascending, every j with |min_image(x_i - x_j)| < radius (strict).
+///
+/// Panics if `radius` exceeds the grid's cell size, if `per` differs from the grid's, if
+/// `src.len()` differs from the number of points in the grid, or (with `same_set`) if
+/// `dest.len() != src.len()`.
+pub fn build_neighbor_list(
+    dest: &[[f64; 2]],
+    src: &[[f64; 2]],
+    grid: &CellGrid,
+    radius: f64,
+    same_set: bool,
+    per: Periodicity,
+) -> NeighborList {
+    assert!(
+        radius <= grid.cell_size(),
+        "search radius {radius} exceeds the grid's cell size {}",
+        grid.cell_size()
+    );
+    assert_eq!(
+        per,
+        grid.periodicity(),
+        "periodicity differs from the grid's"
+    );
+    assert_eq!(
+        src.len(),
+        grid.len(),
+        "grid was built over {} points, src has {}",
+        grid.len(),
+        src.len()
+    );
+    if same_set {
+        assert_eq!(
+            dest.len(),
+            src.len(),
+            "same_set: dest and src must be the same array"
+        );
+    }
+    let r2 = radius * radius;
+    let search = Search {
+        grid,
+        src,
+        per,
+        r2,
+        same_set,
+    };
+    // Count pass.
+    let counts: Vec<u32> = dest
+        .par_iter()
+        .enumerate()
+        .with_min_len(ROWS_PER_TASK)
+        .map(|(i, &p)| {
+            let mut c = 0u32;
+            search.scan(i, p, |_, accepted| c += accepted as u32);
+            c
+        })
+        .collect();
+    let offsets = NeighborList::offsets_from_counts(&counts);
+
+    // Fill pass: split the index array into one slice per block of rows, then per row.
+    let mut indices = vec![0u32; *offsets.last().unwrap() as usize];
+    let mut blocks: Vec<(usize, &mut [u32])> = Vec::with_capacity(dest.len() / ROWS_PER_TASK + 1);
+    let mut rest = indices.as_mut_slice();
+    for start in (0..dest.len()).step_by(ROWS_PER_TASK) {
+        let end = (start + ROWS_PER_TASK).min(dest.len());
+        let (block, tail) =
+            std::mem::take(&mut rest).split_at_mut((offsets[end] - offsets[start]) as usize);
+        blocks.push((start, block));
+        rest = tail;
+    }
+    blocks.into_par_iter().for_each(|(start, block)| {
+        let base = offsets[start] as usize;
+        let end = (start + ROWS_PER_TASK).min(dest.len());
+        // Every candidate is written to `buf[k]` and kept by advancing k when accepted (no
+        // branch); `buf` holds a row's candidates and is reused across the block's rows.
+        let mut buf: Vec<u32> = Vec::new();
+        for i in start..end {
+            let p = dest[i];
+            let m = search.candidates(p);
+            if buf.len() < m {
+                buf.resize(m, 0);
+            }
+            let mut k = 0;
+            search.scan(i, p, |j, accepted| {
+                buf[k] = j;
+                k += accepted as usize;
+            });
+            let row = &mut block[offsets[i] as usize - base..offsets[i + 1] as usize - base];
+            row.copy_from_slice(&buf[..k]);
+            row.sort_unstable();
+        }
+    });
+    NeighborList { offsets, indices }
+}
+
+/// What both passes of [`build_neighbor_list`] share.
+struct Search<'a> {
+    grid: &'a CellGrid,
+    src: &'a [[f64; 2]],
+    per: Periodicity,
+    r2: f64,
+    same_set: bool,
+}
+
+impl Search<'_> {
+    /// Calls `f(j, accepted)` for every candidate j of destination i at p, in candidate order;
+    /// `accepted` is |min_image(p - src_j)|^2 < r^2 and not (same_set and j == i). Handing the
+    /// test over as a value lets callers use it without a branch (it is unpredictable).
+    #[inline(always)]
+    fn scan(&self, i: usize, p: [f64; 2], f: impl FnMut(u32, bool)) {
+        // One loop per periodicity so the inner loop does not branch on it; with `None`,
+        // `min_image` is the identity, so both give exactly `Periodicity::dist2`.
+        match self.per.x {
+            None => self.scan_with(i, p, f, |d| d),
+            Some(_) => self.scan_with(i, p, f, |d| self.per.min_image(d)),
+        }
+    }
+
+    #[inline(always)]
+    fn scan_with(
+        &self,
+        i: usize,
+        p: [f64; 2],
+        mut f: impl FnMut(u32, bool),
+        fold: impl Fn([f64; 2]) -> [f64; 2],
+    ) {
+        let (runs, n) = self.grid.candidate_runs(p);
+        let sorted = self.grid.sorted_indices();
+        for &(a, b) in &runs[..n] {
+            for &j in &sorted[a as usize..b as usize] {
+                let q = self.src[j as usize];
+                let d = fold([p[0] - q[0], p[1] - q[1]]);
+                f(
+                    j,
+                    (d[0] * d[0] + d[1] * d[1] < self.r2) & !(self.same_set & (j as usize == i)),
+                );
+            }
+        }
+    }
+
+    /// Number of candidates of a destination at p (an upper bound on its neighbours).
+    #[inline]
+    fn candidates(&self, p: [f64; 2]) -> usize {
+        let (runs, n) = self.grid.candidate_runs(p);
+        runs[..n].iter().map(|&(a, b)| (b - a) as usize).sum()
+    }
+}
+
+/// Applies a permutation: `out[k] = v[perm[k]]` (out has `perm.len()` entries).
+/// With perm = [`CellGrid::sorted_indices`] this puts a field in cell order.
+pub fn permute<T: Copy + Send + Sync>(v: &[T], perm: &[u32]) -> Vec<T> {
+    perm.par_iter().map(|&k| v[k as usize]).collect()
+}

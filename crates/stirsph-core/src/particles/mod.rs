@@ -1,0 +1,154 @@
+//! Named particle sets with structure-of-arrays fields.
+//!
+//! Every field of a set is listed once in [`ParticleSet::permute`], so reordering the set in cell
+//! order (for memory locality) carries every field along, and the persistent `id` lets outputs
+//! follow a particle through any number of reorderings.
+use serde::{Deserialize, Serialize};
+
+use crate::neighbors::permute;
+use crate::vec2::V2;
+
+pub mod lattice;
+
+/// What a set is, which fixes how the schemes treat it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SetKind {
+    /// Material particles that move with the flow.
+    Workpiece,
+    /// Rigid boundary particles of the tool, moved by its motion program (paper eq 54).
+    Tool,
+    /// Fixed (or rigidly translating) wall particles along the clamped edges.
+    Wall,
+}
+
+/// One particle set. Units: SI, temperature in kelvin, mass per unit thickness (kg/m) in 2D.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct ParticleSet {
+    pub id: Vec<u64>,
+    /// Position (m).
+    pub x: Vec<V2>,
+    /// Position at t = 0 (m).
+    pub x0: Vec<V2>,
+    /// Position in the body frame (tool: relative to the pin centre at zero rotation).
+    pub x_body: Vec<V2>,
+    /// Velocity (m/s).
+    pub v: Vec<V2>,
+    /// Density (kg/m3).
+    pub rho: Vec<f64>,
+    /// Mass per unit thickness (kg/m).
+    pub mass: Vec<f64>,
+    /// Temperature (K).
+    pub temp: Vec<f64>,
+    /// Dynamic viscosity (Pa s).
+    pub mu: Vec<f64>,
+    /// 0: started below the joint line, 1: above.
+    pub side: Vec<i32>,
+    /// Acceleration of the last evaluation (m/s2), kept for velocity Verlet.
+    pub acc: Vec<V2>,
+    /// d rho / dt of the last evaluation (kg/m3/s).
+    pub drho: Vec<f64>,
+    /// dT/dt of the last evaluation (K/s).
+    pub dtemp: Vec<f64>,
+    /// Equivalent strain rate sqrt(2/3 D:D) of the last evaluation (1/s).
+    pub strain_rate: Vec<f64>,
+    /// XSPH correction of the transport velocity of the last evaluation (m/s).
+    pub v_xsph: Vec<V2>,
+}
+
+impl ParticleSet {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Appends a particle at rest.
+    pub fn push(&mut self, id: u64, x: V2, mass: f64, rho: f64, temp: f64, side: i32) {
+        self.id.push(id);
+        self.x.push(x);
+        self.x0.push(x);
+        self.x_body.push(x);
+        self.v.push([0.0, 0.0]);
+        self.rho.push(rho);
+        self.mass.push(mass);
+        self.temp.push(temp);
+        self.mu.push(0.0);
+        self.side.push(side);
+        self.acc.push([0.0, 0.0]);
+        self.drho.push(0.0);
+        self.dtemp.push(0.0);
+        self.strain_rate.push(0.0);
+        self.v_xsph.push([0.0, 0.0]);
+    }
+
+    /// Reorders every field: new[k] = old[perm[k]].
+    pub fn permute(&mut self, perm: &[u32]) {
+        self.id = permute(&self.id, perm);
+        self.x = permute(&self.x, perm);
+        self.x0 = permute(&self.x0, perm);
+        self.x_body = permute(&self.x_body, perm);
+        self.v = permute(&self.v, perm);
+        self.rho = permute(&self.rho, perm);
+        self.mass = permute(&self.mass, perm);
+        self.temp = permute(&self.temp, perm);
+        self.mu = permute(&self.mu, perm);
+        self.side = permute(&self.side, perm);
+        self.acc = permute(&self.acc, perm);
+        self.drho = permute(&self.drho, perm);
+        self.dtemp = permute(&self.dtemp, perm);
+        self.strain_rate = permute(&self.strain_rate, perm);
+        self.v_xsph = permute(&self.v_xsph, perm);
+    }
+
+    /// True when every field has one entry per particle.
+    pub fn is_consistent(&self) -> bool {
+        let n = self.len();
+        [
+            self.id.len(),
+            self.x0.len(),
+            self.x_body.len(),
+            self.v.len(),
+            self.rho.len(),
+            self.mass.len(),
+            self.temp.len(),
+            self.mu.len(),
+            self.side.len(),
+            self.acc.len(),
+            self.drho.len(),
+            self.dtemp.len(),
+            self.strain_rate.len(),
+            self.v_xsph.len(),
+        ]
+        .iter()
+        .all(|&l| l == n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn permute_carries_every_field_with_its_id() {
+        let mut s = ParticleSet::default();
+        for i in 0..50u64 {
+            let f = i as f64;
+            s.push(i, [f, 2.0 * f], 1.0 + f, 1000.0 + f, 300.0 + f, (i % 2) as i32);
+            s.v[i as usize] = [3.0 * f, 4.0 * f];
+            s.mu[i as usize] = 10.0 * f;
+        }
+        let perm: Vec<u32> = (0..50u32).map(|k| (k * 7) % 50).collect();
+        s.permute(&perm);
+        assert!(s.is_consistent());
+        for k in 0..50 {
+            let f = s.id[k] as f64;
+            assert_eq!(s.x[k], [f, 2.0 * f]);
+            assert_eq!(s.v[k], [3.0 * f, 4.0 * f]);
+            assert_eq!(s.mass[k], 1.0 + f);
+            assert_eq!(s.temp[k], 300.0 + f);
+            assert_eq!(s.mu[k], 10.0 * f);
+            assert_eq!(s.side[k], (s.id[k] % 2) as i32);
+        }
+    }
+}

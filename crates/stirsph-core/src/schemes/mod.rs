@@ -1,0 +1,5 @@
+//! Time-integration schemes over the shared kernels, sets, materials and tool.
+pub mod neighbors;
+pub mod rates;
+pub mod timestep;
+pub mod wcsph_verlet;

@@ -1,0 +1,125 @@
+//! The paper's scheme `wcsph-verlet` (section 2.3): weakly compressible SPH with velocity Verlet
+//! (eq 55) and XSPH.
+//!
+//! Eq 55 evaluates F at n+1, which depends on v^(n+1) through the viscous term; it is closed with
+//! an explicit predictor (docs/model.md):
+//!
+//! ```text
+//! x^(n+1) = x^n + dt (v^n + dv_xsph^n) + dt^2/2 F^n              (eq 55, V = XSPH velocity)
+//! v*      = v^n + dt F^n,  rho* = rho^n + dt D^n,  T* = T^n + dt E^n   (predictor)
+//! F^(n+1), D^(n+1), E^(n+1) = rates(x^(n+1), v*, rho*, T*, t^(n+1))
+//! v^(n+1) = v^n + dt/2 (F^n + F^(n+1)),  rho, T likewise              (eq 55)
+//! ```
+//!
+//! Tool particles are placed exactly by the motion program at t^(n+1) (eq 54); wall particles
+//! translate with their own velocity. Boundary densities follow continuity like the workpiece.
+use crate::model::Model;
+use crate::neighbors::CellGrid;
+use crate::particles::ParticleSet;
+use crate::schemes::neighbors;
+use crate::schemes::rates::{evaluate, update_viscosity, Loads};
+use crate::sim::State;
+use crate::vec2::{add, scale};
+
+/// Steps between reorderings of the workpiece in cell order.
+pub const REORDER_EVERY: u64 = 25;
+
+/// The rates at the current state (called once at t = 0 and after a restore).
+pub fn initialise(model: &Model, st: &mut State) -> Loads {
+    let nb = neighbors::build(model, &st.work, &st.tool, &st.wall, model.tool_thermal.is_some());
+    update_viscosity(model, &mut st.work, &st.tool, &st.wall, &nb);
+    evaluate(model, st.time, &mut st.work, &mut st.tool, &mut st.wall, &nb)
+}
+
+struct Saved {
+    v: Vec<[f64; 2]>,
+    rho: Vec<f64>,
+    temp: Vec<f64>,
+    acc: Vec<[f64; 2]>,
+    drho: Vec<f64>,
+    dtemp: Vec<f64>,
+}
+
+fn save(s: &ParticleSet) -> Saved {
+    Saved { v: s.v.clone(), rho: s.rho.clone(), temp: s.temp.clone(), acc: s.acc.clone(), drho: s.drho.clone(), dtemp: s.dtemp.clone() }
+}
+
+/// Boundary particles: density (and temperature of a conducting tool) by the same predictor.
+fn predict_boundary(s: &mut ParticleSet, dt: f64, thermal: bool) {
+    for i in 0..s.len() {
+        s.rho[i] += dt * s.drho[i];
+        if thermal {
+            s.temp[i] += dt * s.dtemp[i];
+        }
+    }
+}
+
+fn correct_boundary(s: &mut ParticleSet, n: &Saved, dt: f64, thermal: bool) {
+    for i in 0..s.len() {
+        s.rho[i] = n.rho[i] + 0.5 * dt * (n.drho[i] + s.drho[i]);
+        if thermal {
+            s.temp[i] = n.temp[i] + 0.5 * dt * (n.dtemp[i] + s.dtemp[i]);
+        }
+    }
+}
+
+/// Advances the state by dt; returns the loads at t^(n+1).
+pub fn step(model: &Model, st: &mut State, dt: f64) -> Loads {
+    if st.steps % REORDER_EVERY == 0 && !st.work.is_empty() {
+        let grid = CellGrid::build(&st.work.x, model.kernel.support_radius(), model.periodic);
+        let perm = grid.sorted_indices().to_vec();
+        st.work.permute(&perm);
+    }
+    let t1 = st.time + dt;
+    let tool_thermal = model.tool_thermal.is_some();
+    let nw = save(&st.work);
+    let nt = save(&st.tool);
+    let nl = save(&st.wall);
+
+    // Drift (eq 55, positions) and predictor.
+    {
+        let w = &mut st.work;
+        for i in 0..w.len() {
+            let disp = add(scale(add(w.v[i], w.v_xsph[i]), dt), scale(w.acc[i], 0.5 * dt * dt));
+            w.x[i] = model.periodic.wrap(add(w.x[i], disp));
+            w.v[i] = add(w.v[i], scale(w.acc[i], dt));
+            w.rho[i] += dt * w.drho[i];
+            w.temp[i] += dt * w.dtemp[i];
+        }
+    }
+    if let Some(pin) = model.pin {
+        let t = &mut st.tool;
+        for i in 0..t.len() {
+            t.x[i] = pin.motion.place(t1, t.x_body[i]);
+            t.v[i] = pin.motion.velocity_at(t1, t.x[i]);
+        }
+    }
+    predict_boundary(&mut st.tool, dt, tool_thermal);
+    {
+        let l = &mut st.wall;
+        for i in 0..l.len() {
+            l.x[i] = model.periodic.wrap(add(l.x[i], scale(l.v[i], dt)));
+        }
+    }
+    predict_boundary(&mut st.wall, dt, false);
+
+    // Rates at n+1.
+    let nb = neighbors::build(model, &st.work, &st.tool, &st.wall, tool_thermal);
+    update_viscosity(model, &mut st.work, &st.tool, &st.wall, &nb);
+    let loads = evaluate(model, t1, &mut st.work, &mut st.tool, &mut st.wall, &nb);
+
+    // Corrector (eq 55).
+    {
+        let w = &mut st.work;
+        for i in 0..w.len() {
+            w.v[i] = add(nw.v[i], scale(add(nw.acc[i], w.acc[i]), 0.5 * dt));
+            w.rho[i] = nw.rho[i] + 0.5 * dt * (nw.drho[i] + w.drho[i]);
+            w.temp[i] = nw.temp[i] + 0.5 * dt * (nw.dtemp[i] + w.dtemp[i]);
+        }
+    }
+    correct_boundary(&mut st.tool, &nt, dt, tool_thermal);
+    correct_boundary(&mut st.wall, &nl, dt, false);
+    st.time = t1;
+    st.steps += 1;
+    loads
+}

@@ -1,0 +1,240 @@
+//! A simulation: a value holding the case, its derived model and the state; Python may run many.
+use serde::{Deserialize, Serialize};
+
+use crate::case::{Case, CaseError, SchemeKind, CELSIUS_TO_KELVIN};
+use crate::ledger::Ledger;
+use crate::model::Model;
+use crate::particles::ParticleSet;
+use crate::schemes::rates::Loads;
+use crate::schemes::timestep::{stable_dt, LIMITS};
+use crate::schemes::wcsph_verlet;
+use crate::setup::build_sets;
+use crate::vec2::{norm, V2};
+
+/// The evolving state of a run.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct State {
+    pub time: f64,
+    pub steps: u64,
+    pub work: ParticleSet,
+    pub tool: ParticleSet,
+    pub wall: ParticleSet,
+}
+
+/// Step statistics for the summary.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct Stats {
+    pub limit_counts: [u64; 4],
+    pub dts: Vec<f32>,
+    pub t_max: f64,
+    pub mu_min: f64,
+    pub warnings: Vec<String>,
+}
+
+/// Why a run stopped early.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    #[error("{0}")]
+    Case(#[from] CaseError),
+    #[error("unstable at t = {time:.6e} s, step {step}: {diagnosis}")]
+    Unstable { time: f64, step: u64, diagnosis: String },
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Checkpoint {
+    pub case: Case,
+    pub state: State,
+    pub ledger: Ledger,
+    pub stats: Stats,
+    pub loads: Loads,
+}
+
+pub struct Simulation {
+    pub case: Case,
+    pub model: Model,
+    pub state: State,
+    pub ledger: Ledger,
+    pub stats: Stats,
+    /// Loads of the last evaluation.
+    pub loads: Loads,
+    pub last_dt: f64,
+    pub last_limit: usize,
+}
+
+impl Simulation {
+    pub fn new(case: Case) -> Result<Simulation, RunError> {
+        case.validate()?;
+        if case.solver.scheme == SchemeKind::QuasiStatic {
+            return Err(CaseError {
+                key: "solver.scheme".into(),
+                value: "\"quasi-static\"".into(),
+                message: "the quasi-static scheme is not in this version; allowed: \"wcsph-verlet\"".into(),
+            }
+            .into());
+        }
+        let model = Model::from_case(&case);
+        let sets = build_sets(&case, &model);
+        let mut state = State { time: 0.0, steps: 0, work: sets.work, tool: sets.tool, wall: sets.wall };
+        let loads = wcsph_verlet::initialise(&model, &mut state);
+        let ledger = Ledger::new(&model, &state);
+        let mu_min = state.work.mu.iter().cloned().fold(f64::INFINITY, f64::min);
+        let stats = Stats { t_max: max_temp(&state.work), mu_min, ..Default::default() };
+        let mut sim = Simulation { case, model, state, ledger, stats, loads, last_dt: 0.0, last_limit: 0 };
+        sim.check_regime();
+        Ok(sim)
+    }
+
+    pub fn from_json(json: &str) -> Result<Simulation, RunError> {
+        Simulation::new(Case::from_json(json)?)
+    }
+
+    pub fn checkpoint(&self) -> Checkpoint {
+        Checkpoint { case: self.case.clone(), state: self.state.clone(), ledger: self.ledger.clone(), stats: self.stats.clone(), loads: self.loads }
+    }
+
+    pub fn restore(c: Checkpoint) -> Result<Simulation, RunError> {
+        c.case.validate()?;
+        let model = Model::from_case(&c.case);
+        Ok(Simulation { case: c.case, model, state: c.state, ledger: c.ledger, stats: c.stats, loads: c.loads, last_dt: 0.0, last_limit: 0 })
+    }
+
+    /// The ordered stages of one step, for `--dry-run`.
+    pub fn stages(&self) -> Vec<String> {
+        let mut s = vec![
+            "reorder workpiece in cell order (every 25 steps)".to_string(),
+            "time step: min(acoustic, viscous, thermal, force)".into(),
+            "drift x (eq 55, XSPH velocity) and predict v, rho, T".into(),
+            "move tool particles by the motion program (eq 54); translate walls".into(),
+            "neighbour search: cell grid + CSR lists per set pair".into(),
+        ];
+        if self.model.law.needs_strain_rate() {
+            s.push("velocity gradient and equivalent strain rate".into());
+        }
+        s.extend([
+            "viscosity mu(T, eps_eq) (eq 52 / eqs 22-24)".to_string(),
+            "rates: continuity (eq 48), momentum (eq 49), energy (eqs 50-51), XSPH".into(),
+            "boundary densities by continuity".into(),
+            "correct v, rho, T (eq 55)".into(),
+            "energy ledger, loads on the tool, stability checks".into(),
+        ]);
+        s
+    }
+
+    /// Advances to `t_target` (landing on it exactly) or until `max_wall_s` of wall time; returns
+    /// true when the target was reached. On instability the state is restored to the one at the
+    /// call and the diagnosis returned.
+    pub fn advance(&mut self, t_target: f64, max_wall_s: f64) -> Result<bool, RunError> {
+        let start = std::time::Instant::now();
+        let snapshot = (self.state.clone(), self.ledger.clone(), self.stats.clone(), self.loads);
+        while self.state.time < t_target * (1.0 - 1e-12) {
+            if self.state.steps >= self.case.solver.max_steps {
+                return self.fail(snapshot, format!("solver.max_steps = {} reached before t = {t_target} s", self.case.solver.max_steps));
+            }
+            let (mut dt, limit) = stable_dt(&self.model, &self.state.work);
+            if !(dt.is_finite() && dt > 0.0) {
+                return self.fail(snapshot, format!("time step {dt} s from the {} limit", LIMITS[limit]));
+            }
+            let remaining = t_target - self.state.time;
+            if dt >= remaining {
+                dt = remaining;
+            } else if dt > 0.5 * remaining {
+                dt = 0.5 * remaining; // two balanced steps instead of a tiny last one
+            }
+            let before = self.loads;
+            let after = wcsph_verlet::step(&self.model, &mut self.state, dt);
+            if let Some(diag) = self.diagnose() {
+                return self.fail(snapshot, diag);
+            }
+            self.ledger.record(&self.model, &self.state, &before, &after, dt);
+            self.loads = after;
+            self.last_dt = dt;
+            self.last_limit = limit;
+            self.stats.limit_counts[limit] += 1;
+            self.stats.dts.push(dt as f32);
+            self.stats.t_max = self.stats.t_max.max(max_temp(&self.state.work));
+            let mu_min = self.state.work.mu.iter().cloned().fold(f64::INFINITY, f64::min);
+            self.stats.mu_min = self.stats.mu_min.min(mu_min);
+            if start.elapsed().as_secs_f64() > max_wall_s {
+                break;
+            }
+        }
+        self.check_regime();
+        Ok(self.state.time >= t_target * (1.0 - 1e-12))
+    }
+
+    fn fail(&mut self, snap: (State, Ledger, Stats, Loads), diagnosis: String) -> Result<bool, RunError> {
+        let (time, step) = (self.state.time, self.state.steps);
+        self.state = snap.0;
+        self.ledger = snap.1;
+        self.stats = snap.2;
+        self.loads = snap.3;
+        Err(RunError::Unstable { time, step, diagnosis })
+    }
+
+    /// A diagnosis when the state is no longer physical: NaN, escaped particles, density blown up.
+    fn diagnose(&self) -> Option<String> {
+        let w = &self.state.work;
+        let rho0 = self.model.work_thermal.density;
+        let [lo, hi] = self.model.bounds;
+        for i in 0..w.len() {
+            let x = w.x[i];
+            let finite = x[0].is_finite() && x[1].is_finite() && w.v[i][0].is_finite() && w.v[i][1].is_finite() && w.rho[i].is_finite() && w.temp[i].is_finite();
+            if !finite {
+                return Some(format!("particle id {} has a non-finite state (x = {:?}, v = {:?}, rho = {}, T = {} K)", w.id[i], x, w.v[i], w.rho[i], w.temp[i]));
+            }
+            if x[0] < lo[0] || x[0] > hi[0] || x[1] < lo[1] || x[1] > hi[1] {
+                return Some(format!("particle id {} escaped the domain to x = {:?} m (|v| = {:.3e} m/s); the binding time-step limit was {}", w.id[i], x, norm(w.v[i]), LIMITS[self.last_limit]));
+            }
+            let ratio = w.rho[i] / rho0;
+            if !(0.5..=2.0).contains(&ratio) {
+                return Some(format!("particle id {} at x = {:?} m has rho/rho0 = {ratio:.3} (allowed 0.5..2): raise the sound speed (solver.density_variation) or lower the time step", w.id[i], x));
+            }
+        }
+        None
+    }
+
+    /// Adds warnings when the scaled flow leaves the quasi-static regime or T exceeds melting.
+    fn check_regime(&mut self) {
+        let re = self.reynolds_max();
+        let warn_re = self.case.solver.warn_reynolds;
+        let msg = format!("scaled Reynolds number {re:.3e} exceeds solver.warn_reynolds = {warn_re}: inertia is no longer negligible (lower solver.inertia_scaling)");
+        if re > warn_re && !self.stats.warnings.iter().any(|w| w.starts_with("scaled Reynolds")) {
+            self.stats.warnings.push(msg);
+        }
+        let mach = self.model.mach();
+        if mach > self.case.solver.warn_mach && !self.stats.warnings.iter().any(|w| w.starts_with("Mach")) {
+            self.stats.warnings.push(format!("Mach number {mach:.3} exceeds solver.warn_mach = {}", self.case.solver.warn_mach));
+        }
+        let tmax_c = self.stats.t_max - CELSIUS_TO_KELVIN;
+        if self.stats.t_max > self.model.t_melt && !self.stats.warnings.iter().any(|w| w.starts_with("T_max")) {
+            self.stats.warnings.push(format!("T_max = {tmax_c:.1} C exceeds the melting temperature material.T_melt_C = {} C", self.case.material.t_melt_c));
+        }
+    }
+
+    /// Largest scaled Reynolds number of the run so far, s rho U L / mu_min.
+    pub fn reynolds_max(&self) -> f64 {
+        self.model.reynolds(self.stats.mu_min.min(self.model.mu_ref))
+    }
+
+    /// Gauge pressure c^2 (rho - rho0) of the workpiece (Pa).
+    pub fn gauge_pressure(&self, set: &ParticleSet) -> Vec<f64> {
+        set.rho.iter().map(|&r| self.model.eos.gauge(r)).collect()
+    }
+
+    /// True when a point lies in the material (not inside the pin, not beyond the walls).
+    pub fn in_material(&self, p: V2) -> bool {
+        if let Some(pin) = self.model.pin {
+            if norm(crate::vec2::sub(p, pin.motion.centre(self.state.time))) < pin.radius {
+                return false;
+            }
+        }
+        match self.model.walls {
+            Some(w) => w.contains(p),
+            None => true,
+        }
+    }
+}
+
+pub fn max_temp(s: &ParticleSet) -> f64 {
+    s.temp.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+}

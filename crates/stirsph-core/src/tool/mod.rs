@@ -1,0 +1,3 @@
+//! The tool: its motion program and its rigid boundary particles.
+pub mod motion;
+pub use motion::ToolMotion;

@@ -1,0 +1,184 @@
+//! Thin PyO3 bindings of stirsph-core: `stirsph._core.Simulation` (docs/interfaces.md).
+//! No physics here: every method converts arguments, calls the core and converts results.
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray2};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+
+use stirsph_core::case::CELSIUS_TO_KELVIN;
+use stirsph_core::particles::ParticleSet;
+use stirsph_core::probe::{sample, FIELDS};
+use stirsph_core::schemes::timestep::LIMITS;
+use stirsph_core::sim::{Checkpoint, RunError, Simulation as CoreSim};
+
+pyo3::create_exception!(_core, UnstableError, PyRuntimeError, "The run became unstable; the message is the diagnosis.");
+
+fn to_py_err(e: RunError) -> PyErr {
+    match e {
+        RunError::Case(c) => PyValueError::new_err(c.to_string()),
+        u @ RunError::Unstable { .. } => UnstableError::new_err(u.to_string()),
+    }
+}
+
+fn vec2_array<'py>(py: Python<'py>, v: &[[f64; 2]]) -> Bound<'py, PyAny> {
+    let flat: Vec<f64> = v.iter().flat_map(|p| [p[0], p[1]]).collect();
+    Array2::from_shape_vec((v.len(), 2), flat).expect("shape").into_pyarray(py).into_any()
+}
+
+#[pyclass(module = "stirsph._core", unsendable)]
+struct Simulation {
+    inner: CoreSim,
+}
+
+#[pymethods]
+impl Simulation {
+    #[new]
+    fn new(case_json: &str) -> PyResult<Self> {
+        CoreSim::from_json(case_json).map(|inner| Simulation { inner }).map_err(to_py_err)
+    }
+
+    #[getter]
+    fn time(&self) -> f64 {
+        self.inner.state.time
+    }
+
+    #[getter]
+    fn steps(&self) -> u64 {
+        self.inner.state.steps
+    }
+
+    #[pyo3(signature = (t_target, max_wall_s = f64::INFINITY))]
+    fn advance(&mut self, py: Python<'_>, t_target: f64, max_wall_s: f64) -> PyResult<bool> {
+        let sim = &mut self.inner;
+        py.detach(|| sim.advance(t_target, max_wall_s)).map_err(to_py_err)
+    }
+
+    fn stages(&self) -> Vec<String> {
+        self.inner.stages()
+    }
+
+    fn fields<'py>(&self, py: Python<'py>, set: &str) -> PyResult<Bound<'py, PyDict>> {
+        let st = &self.inner.state;
+        // The explicit scheme's particles are their own tracers: the tracer set is empty.
+        let empty = ParticleSet::default();
+        let s: &ParticleSet = match set {
+            "workpiece" => &st.work,
+            "tool" => &st.tool,
+            "wall" => &st.wall,
+            "tracer" => &empty,
+            other => return Err(PyValueError::new_err(format!("unknown particle set {other:?}; allowed: workpiece, tool, wall, tracer"))),
+        };
+        let d = PyDict::new(py);
+        d.set_item("id", PyArray1::from_slice(py, &s.id))?;
+        d.set_item("x", vec2_array(py, &s.x))?;
+        d.set_item("x0", vec2_array(py, &s.x0))?;
+        d.set_item("v", vec2_array(py, &s.v))?;
+        d.set_item("rho", PyArray1::from_slice(py, &s.rho))?;
+        d.set_item("p", PyArray1::from_vec(py, self.inner.gauge_pressure(s)))?;
+        d.set_item("T_C", PyArray1::from_vec(py, s.temp.iter().map(|t| t - CELSIUS_TO_KELVIN).collect()))?;
+        d.set_item("mu", PyArray1::from_slice(py, &s.mu))?;
+        d.set_item("mass", PyArray1::from_slice(py, &s.mass))?;
+        d.set_item("side", PyArray1::from_slice(py, &s.side))?;
+        d.set_item("strain_rate", PyArray1::from_slice(py, &s.strain_rate))?;
+        Ok(d)
+    }
+
+    fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = &self.inner;
+        let l = &s.loads;
+        let g = &s.ledger;
+        let d = PyDict::new(py);
+        d.set_item("t_s", s.state.time)?;
+        d.set_item("T_max_C", stirsph_core::sim::max_temp(&s.state.work) - CELSIUS_TO_KELVIN)?;
+        d.set_item("heat_W_per_m", l.heat)?;
+        d.set_item("loss_W_per_m", l.loss)?;
+        d.set_item("stored_J_per_m", g.stored_j - g.stored0_j)?;
+        d.set_item("torque_N_m_per_m", l.torque)?;
+        d.set_item("force_x_N_per_m", l.force[0])?;
+        d.set_item("force_y_N_per_m", l.force[1])?;
+        d.set_item("power_W_per_m", l.power)?;
+        d.set_item("kinetic_J_per_m", g.kinetic_j)?;
+        d.set_item("heat_J_per_m", g.heat_j)?;
+        d.set_item("loss_J_per_m", g.loss_j)?;
+        d.set_item("work_J_per_m", g.work_j)?;
+        d.set_item("energy_mismatch", g.mismatch())?;
+        d.set_item("dt_s", s.last_dt)?;
+        d.set_item("dt_limit", LIMITS[s.last_limit])?;
+        Ok(d)
+    }
+
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = &self.inner;
+        let st = &s.stats;
+        let d = PyDict::new(py);
+        d.set_item("particles", s.state.work.len())?;
+        d.set_item("tool_particles", s.state.tool.len())?;
+        d.set_item("wall_particles", s.state.wall.len())?;
+        d.set_item("steps", s.state.steps)?;
+        let (mut best, mut k) = (0u64, 0usize);
+        let counts = PyDict::new(py);
+        for (i, name) in LIMITS.iter().enumerate() {
+            counts.set_item(*name, st.limit_counts[i])?;
+            if st.limit_counts[i] > best {
+                best = st.limit_counts[i];
+                k = i;
+            }
+        }
+        d.set_item("dt_limit", LIMITS[k])?;
+        d.set_item("dt_limit_counts", counts)?;
+        let mut dts = st.dts.clone();
+        dts.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        let median = if dts.is_empty() { 0.0 } else { dts[dts.len() / 2] as f64 };
+        d.set_item("dt_median_s", median)?;
+        d.set_item("inertia_scaling", s.model.s)?;
+        d.set_item("Re_scaled", s.reynolds_max())?;
+        d.set_item("Re_scaled_at_T0", s.model.reynolds(s.model.mu_ref))?;
+        d.set_item("Mach", s.model.mach())?;
+        d.set_item("sound_speed_m_s", s.model.eos.c2.sqrt())?;
+        d.set_item("wave_speed_m_s", s.model.c_eff)?;
+        d.set_item("u_ref_m_s", s.model.u_ref)?;
+        d.set_item("l_ref_m", s.model.l_ref)?;
+        d.set_item("mu_ref_Pa_s", s.model.mu_ref)?;
+        d.set_item("mu_min_Pa_s", st.mu_min)?;
+        d.set_item("h_m", s.model.h)?;
+        d.set_item("T_max_C", st.t_max - CELSIUS_TO_KELVIN)?;
+        d.set_item("energy_mismatch", s.ledger.mismatch())?;
+        d.set_item("warnings", st.warnings.clone())?;
+        Ok(d)
+    }
+
+    fn sample<'py>(&self, py: Python<'py>, points: PyReadonlyArray2<'py, f64>) -> PyResult<Bound<'py, PyDict>> {
+        let a = points.as_array();
+        if a.ncols() != 2 {
+            return Err(PyValueError::new_err("points must have shape (n, 2)"));
+        }
+        let pts: Vec<[f64; 2]> = a.rows().into_iter().map(|r| [r[0], r[1]]).collect();
+        let inner = &self.inner;
+        let vals = py.detach(|| sample(inner, &pts));
+        let d = PyDict::new(py);
+        for (i, name) in FIELDS.iter().enumerate() {
+            d.set_item(*name, PyArray1::from_vec(py, vals.iter().map(|v| v[i]).collect()))?;
+        }
+        Ok(d)
+    }
+
+    fn checkpoint<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = serde_json::to_vec(&self.inner.checkpoint()).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    #[staticmethod]
+    fn restore(data: &[u8]) -> PyResult<Self> {
+        let c: Checkpoint = serde_json::from_slice(data).map_err(|e| PyValueError::new_err(format!("not a stirsph checkpoint: {e}")))?;
+        CoreSim::restore(c).map(|inner| Simulation { inner }).map_err(to_py_err)
+    }
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Simulation>()?;
+    m.add("UnstableError", m.py().get_type::<UnstableError>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
