@@ -45,7 +45,13 @@ def rel_residual(res, *terms):
 
 
 def test_no_engine_import():
-    assert "stirsph._core" not in sys.modules
+    """The exact solutions need no compiled engine: importing them loads no stirsph._core
+    (checked in a fresh interpreter, since other test modules load the engine)."""
+    import subprocess
+
+    code = "import sys, stirsph.verify.exact, stirsph.verify.ghia1982; print('stirsph._core' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
 
 
 # ------------------------------------------------------------------------------------------ V1

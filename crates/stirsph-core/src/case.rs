@@ -259,7 +259,7 @@ impl Case {
             }
             DomainKind::Channel => {
                 require(d.width >= 4.0 * p.dx, "domain.width", d.width, "allowed >= 4 dx (unit m)")?;
-                require(d.length >= 3.0 * p.dx * p.h_over_dx * 3.0, "domain.length", d.length, "allowed >= 9 h (unit m)")?;
+                require(d.length >= 3.0 * p.dx * p.h_over_dx * self.particles.kernel.support_q(), "domain.length", d.length, "allowed >= 3 kernel supports (unit m)")?;
             }
             DomainKind::Annulus => {
                 require(d.outer_radius > t.radius + 4.0 * p.dx, "domain.outer_radius", d.outer_radius, "allowed > tool.radius + 4 dx (unit m)")?;

@@ -29,6 +29,7 @@ pub struct Stats {
     pub t_max: f64,
     pub mu_min: f64,
     pub warnings: Vec<String>,
+    pub profile: wcsph_verlet::Profile,
 }
 
 /// Why a run stopped early.
@@ -141,7 +142,7 @@ impl Simulation {
                 dt = 0.5 * remaining; // two balanced steps instead of a tiny last one
             }
             let before = self.loads;
-            let after = wcsph_verlet::step(&self.model, &mut self.state, dt);
+            let after = wcsph_verlet::step(&self.model, &mut self.state, dt, &mut self.stats.profile);
             if let Some(diag) = self.diagnose() {
                 return self.fail(snapshot, diag);
             }
@@ -193,21 +194,28 @@ impl Simulation {
         None
     }
 
-    /// Adds warnings when the scaled flow leaves the quasi-static regime or T exceeds melting.
+    /// Keeps one warning per kind, with the worst value of the run so far: when the scaled flow
+    /// leaves the quasi-static regime, when the Mach number is high, when T exceeds melting.
     fn check_regime(&mut self) {
         let re = self.reynolds_max();
         let warn_re = self.case.solver.warn_reynolds;
-        let msg = format!("scaled Reynolds number {re:.3e} exceeds solver.warn_reynolds = {warn_re}: inertia is no longer negligible (lower solver.inertia_scaling)");
-        if re > warn_re && !self.stats.warnings.iter().any(|w| w.starts_with("scaled Reynolds")) {
-            self.stats.warnings.push(msg);
+        if re > warn_re {
+            self.set_warning("scaled Reynolds", format!("scaled Reynolds number {re:.3e} (s rho U L / mu_min) exceeds solver.warn_reynolds = {warn_re}: inertia is no longer negligible (lower solver.inertia_scaling)"));
         }
         let mach = self.model.mach();
-        if mach > self.case.solver.warn_mach && !self.stats.warnings.iter().any(|w| w.starts_with("Mach")) {
-            self.stats.warnings.push(format!("Mach number {mach:.3} exceeds solver.warn_mach = {}", self.case.solver.warn_mach));
+        if mach > self.case.solver.warn_mach {
+            self.set_warning("Mach", format!("Mach number {mach:.3} exceeds solver.warn_mach = {}", self.case.solver.warn_mach));
         }
         let tmax_c = self.stats.t_max - CELSIUS_TO_KELVIN;
-        if self.stats.t_max > self.model.t_melt && !self.stats.warnings.iter().any(|w| w.starts_with("T_max")) {
-            self.stats.warnings.push(format!("T_max = {tmax_c:.1} C exceeds the melting temperature material.T_melt_C = {} C", self.case.material.t_melt_c));
+        if self.stats.t_max > self.model.t_melt {
+            self.set_warning("T_max", format!("T_max = {tmax_c:.1} C exceeds the melting temperature material.T_melt_C = {} C", self.case.material.t_melt_c));
+        }
+    }
+
+    fn set_warning(&mut self, prefix: &str, message: String) {
+        match self.stats.warnings.iter_mut().find(|w| w.starts_with(prefix)) {
+            Some(w) => *w = message,
+            None => self.stats.warnings.push(message),
         }
     }
 

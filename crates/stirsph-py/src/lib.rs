@@ -145,6 +145,12 @@ impl Simulation {
         d.set_item("T_max_C", st.t_max - CELSIUS_TO_KELVIN)?;
         d.set_item("energy_mismatch", s.ledger.mismatch())?;
         d.set_item("warnings", st.warnings.clone())?;
+        let prof = PyDict::new(py);
+        let p = &st.profile;
+        for (k, v) in [("reorder", p.reorder_s), ("integrate", p.integrate_s), ("neighbors", p.neighbors_s), ("viscosity", p.viscosity_s), ("rates", p.rates_s)] {
+            prof.set_item(k, v)?;
+        }
+        d.set_item("profile_s", prof)?;
         Ok(d)
     }
 

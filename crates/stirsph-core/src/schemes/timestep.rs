@@ -2,9 +2,13 @@
 //! and force limits, with the name of the one that binds.
 //!
 //! dt_acoustic = C_a h / (c_eff + |v|max)
-//! dt_viscous  = C_v h^2 s rho0 / mu_max       (s: inertia scaling)
+//! dt_viscous  = C_v h^2 s rho0 / (g mu_max)   (s: inertia scaling; g the stiffness of the
+//!               viscous form: 1 for Morris's Laplacian; (1 + 2) kappa / (2 (d + 2)) for Cleary's
+//!               form, whose compressional modes see mu (Laplacian + 2 grad div): 3 for the
+//!               corrected eq 49, 3/4 for the printed one)
 //! dt_thermal  = C_t h^2 (rho c_p / k)_min
 //! dt_force    = C_f sqrt(h / |a|max)
+use crate::case::ViscousForm;
 use crate::model::Model;
 use crate::particles::ParticleSet;
 use crate::vec2::norm;
@@ -27,7 +31,7 @@ pub fn stable_dt(model: &Model, work: &ParticleSet) -> (f64, usize) {
     }
     let dts = [
         model.cfl_acoustic * h / (model.c_eff + vmax),
-        if mumax > 0.0 { model.cfl_viscous * h * h * model.s * th.density / mumax } else { f64::INFINITY },
+        if mumax > 0.0 { model.cfl_viscous * h * h * model.s * th.density / (viscous_stiffness(model) * mumax) } else { f64::INFINITY },
         if diff > 0.0 { model.cfl_thermal * h * h / diff } else { f64::INFINITY },
         if amax > 0.0 { model.cfl_force * (h / amax).sqrt() } else { f64::INFINITY },
     ];
@@ -38,4 +42,12 @@ pub fn stable_dt(model: &Model, work: &ParticleSet) -> (f64, usize) {
         }
     }
     (dts[k], k)
+}
+
+/// Stiffness factor g of the viscous form relative to mu Laplacian v (see the module doc).
+pub fn viscous_stiffness(model: &Model) -> f64 {
+    match model.viscous_form {
+        ViscousForm::Morris => 1.0,
+        ViscousForm::Cleary | ViscousForm::Printed => 3.0 * model.kappa / (2.0 * (model.dim as f64 + 2.0)),
+    }
 }

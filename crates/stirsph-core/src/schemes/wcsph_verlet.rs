@@ -63,13 +63,34 @@ fn correct_boundary(s: &mut ParticleSet, n: &Saved, dt: f64, thermal: bool) {
     }
 }
 
+/// Wall time spent per stage (s), accumulated over steps.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+pub struct Profile {
+    pub reorder_s: f64,
+    pub integrate_s: f64,
+    pub neighbors_s: f64,
+    pub viscosity_s: f64,
+    pub rates_s: f64,
+}
+
 /// Advances the state by dt; returns the loads at t^(n+1).
-pub fn step(model: &Model, st: &mut State, dt: f64) -> Loads {
+pub fn step(model: &Model, st: &mut State, dt: f64, prof: &mut Profile) -> Loads {
+    let clock = std::time::Instant::now();
     if st.steps % REORDER_EVERY == 0 && !st.work.is_empty() {
         let grid = CellGrid::build(&st.work.x, model.kernel.support_radius(), model.periodic);
         let perm = grid.sorted_indices().to_vec();
         st.work.permute(&perm);
     }
+    let mut lap = {
+        let mut last = clock;
+        move || {
+            let now = std::time::Instant::now();
+            let d = (now - last).as_secs_f64();
+            last = now;
+            d
+        }
+    };
+    prof.reorder_s += lap();
     let t1 = st.time + dt;
     let tool_thermal = model.tool_thermal.is_some();
     let nw = save(&st.work);
@@ -103,10 +124,14 @@ pub fn step(model: &Model, st: &mut State, dt: f64) -> Loads {
     }
     predict_boundary(&mut st.wall, dt, false);
 
+    prof.integrate_s += lap();
     // Rates at n+1.
     let nb = neighbors::build(model, &st.work, &st.tool, &st.wall, tool_thermal);
+    prof.neighbors_s += lap();
     update_viscosity(model, &mut st.work, &st.tool, &st.wall, &nb);
+    prof.viscosity_s += lap();
     let loads = evaluate(model, t1, &mut st.work, &mut st.tool, &mut st.wall, &nb);
+    prof.rates_s += lap();
 
     // Corrector (eq 55).
     {
@@ -121,5 +146,6 @@ pub fn step(model: &Model, st: &mut State, dt: f64) -> Loads {
     correct_boundary(&mut st.wall, &nl, dt, false);
     st.time = t1;
     st.steps += 1;
+    prof.integrate_s += lap();
     loads
 }

@@ -1,0 +1,96 @@
+"""Throughput of the `wcsph-verlet` step: particle-steps per second at a given size.
+
+    python bench/throughput.py --particles 100000 --threads 1 --json
+
+Builds the paper-validation plate (50 x 20 mm, pin, clamped walls) with dx chosen so that the
+workpiece holds about --particles particles (h = 1.3 dx: about 21 neighbours in 2D), takes a few
+warm-up steps, then times --steps steps, --repeats times, and reports the median. The thread count
+is set through RAYON_NUM_THREADS in a child process (rayon reads it once per process). Also
+reports, measured in the same run, the stage profile (where the time goes) and the peak resident
+memory. Benchmarks record figures; they assert nothing.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import resource
+import statistics
+import subprocess
+import sys
+import time
+
+
+def measure(particles: int, steps: int, repeats: int) -> dict:
+    from stirsph import _core
+    from stirsph.case import core_json, load_case
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    case_path = os.path.join(here, "..", "cases", "paper-validation.toml")
+    area = 0.05 * 0.02 - 3.14159 * 2.5e-3**2
+    dx = (area / particles) ** 0.5
+    case = load_case(case_path, [f"particles.dx={dx}", "particles.kernel=\"cubic-spline\"", "solver.end_time=9.0"])
+    sim = _core.Simulation(core_json(case))
+    n = sim.summary()["particles"]
+    total = n + sim.summary()["tool_particles"] + sim.summary()["wall_particles"]
+    # Warm-up: a few steps (the first steps also reorder the particles in cell order).
+    dt_guess = 1e-9
+    sim.advance(sim.time + dt_guess * 5)
+    walls = []
+    for _ in range(repeats):
+        s0 = sim.steps
+        t_start = time.perf_counter()
+        while sim.steps - s0 < steps:
+            # advance() lands exactly on its target; ask for a far target and a tiny wall budget
+            # so that it returns after about one step, then count steps taken.
+            sim.advance(1.0, 0.0)
+        walls.append((time.perf_counter() - t_start) / (sim.steps - s0))
+    per_step = statistics.median(walls)
+    prof = sim.summary()["profile_s"]
+    tot = sum(prof.values())
+    return {
+        "particles": n,
+        "particles_with_boundaries": total,
+        "dx_m": dx,
+        "steps_timed": steps * repeats,
+        "repeats": repeats,
+        "seconds_per_step_median": per_step,
+        "seconds_per_step_all": walls,
+        "particle_steps_per_s": n / per_step,
+        "profile_fraction": {k: v / tot for k, v in prof.items()} if tot > 0 else {},
+        "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+    }
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--particles", type=int, default=100_000)
+    ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--steps", type=int, default=10)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
+    a = ap.parse_args(argv)
+    if not a.child:
+        env = dict(os.environ, RAYON_NUM_THREADS=str(a.threads))
+        cmd = [sys.executable, os.path.abspath(__file__), "--child", "--particles", str(a.particles), "--steps", str(a.steps), "--repeats", str(a.repeats)]
+        proc = subprocess.run(cmd, env=env, capture_output=True, text=True)
+        if proc.returncode != 0:
+            sys.stderr.write(proc.stderr)
+            return proc.returncode
+        out = proc.stdout
+        res = json.loads(out)
+        res.update({"threads": a.threads, "machine": f"{platform.node()} {platform.processor() or platform.machine()} ({os.cpu_count()} cpus)", "command": " ".join(["python", "bench/throughput.py"] + (argv if argv is not None else sys.argv[1:]))})
+        if a.json:
+            print(json.dumps(res))
+        else:
+            for k, v in res.items():
+                print(f"{k}: {v}")
+        return 0
+    print(json.dumps(measure(a.particles, a.steps, a.repeats)))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,146 @@
+"""The ``stirsph`` command.
+
+    stirsph run CASE.toml [--out DIR] [--set section.key=value ...] [--dry-run] [--quiet]
+    stirsph resume RUN_DIR [--quiet]
+    stirsph materials
+
+Exit codes: 0 done; 1 internal error (such as a core that is not built); 2 bad input or usage
+(the message on stderr, no traceback); 3 unstable or not converged (the diagnosis on stderr,
+the last good checkpoint kept); 130 after SIGINT and 143 after SIGTERM (the outputs written so
+far stay valid, and ``stirsph resume`` continues).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from . import __version__, materials
+from .case import CaseError, load_case, resolved_toml
+
+EXIT_OK, EXIT_INTERNAL, EXIT_USAGE, EXIT_UNSTABLE = 0, 1, 2, 3
+
+
+def _err(message: str) -> None:
+    print(f"stirsph: {message}", file=sys.stderr)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``stirsph`` command."""
+    parser = argparse.ArgumentParser(
+        prog="stirsph", description="SPH simulation of friction stir welding.")
+    parser.add_argument("--version", action="version", version=f"stirsph {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    run = sub.add_parser("run", help="run a case file", description="Run a case file.")
+    run.add_argument("case", metavar="CASE.toml", help="the case file")
+    run.add_argument("--out", metavar="DIR", type=Path,
+                     help="run folder (default: runs/<case name>/ in the current folder)")
+    run.add_argument("--set", dest="overrides", metavar="section.key=value", action="append",
+                     default=[], help="override a case key (the value is read as TOML, else as "
+                     "a plain string); may be repeated")
+    run.add_argument("--dry-run", action="store_true",
+                     help="print the resolved case and the stages of a step; write nothing")
+    run.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    run.set_defaults(func=cmd_run)
+
+    resume = sub.add_parser("resume", help="continue a run from its last checkpoint",
+                            description="Continue a run from its last checkpoint.")
+    resume.add_argument("run_dir", metavar="RUN_DIR", type=Path, help="the run folder")
+    resume.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
+    resume.set_defaults(func=cmd_resume)
+
+    mats = sub.add_parser("materials", help="list the material library with its sources",
+                          description="List the material library with its sources.")
+    mats.set_defaults(func=cmd_materials)
+    return parser
+
+
+def _report(summary: dict, run_dir: Path, quiet: bool) -> int:
+    """Prints how a run ended and returns its exit code."""
+    from .run import exit_code
+
+    for warning in summary.get("warnings", []):
+        _err(f"warning: {warning}")
+    status, t = summary.get("status"), summary.get("t_s")
+    if status == "done":
+        if not quiet:
+            T_max = summary.get("T_max_C")
+            T_text = f", T_max {T_max:.1f} C" if isinstance(T_max, (int, float)) else ""
+            print(f"done: t = {t:g} s, {summary.get('steps')} steps{T_text}, "
+                  f"{summary.get('wall_time_s', 0.0):.1f} s wall time; outputs in {run_dir}")
+    elif status == "unstable":
+        _err(f"unstable after t = {t:g} s: {summary.get('diagnosis')}")
+        _err(f"outputs up to the last good state are in {run_dir}; the last good checkpoint "
+             "is kept")
+    elif status == "interrupted":
+        _err(f"{summary.get('signal')} at t = {t:g} s: outputs and a checkpoint written; "
+             f"continue with `stirsph resume {run_dir}`")
+    return exit_code(summary)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """``stirsph run``: validate (before touching the disk), then run or print the dry run."""
+    from .run import new_simulation, run_case
+
+    case = load_case(args.case, args.overrides)
+    out = args.out if args.out is not None else Path("runs") / case["name"]
+    if args.dry_run:
+        print(resolved_toml(case, __version__, args.case), end="")
+        sim = new_simulation(case)
+        print(f"\n# run folder: {out}\n# stages of one step, in order:")
+        for i, stage in enumerate(sim.stages(), start=1):
+            print(f"#   {i:2d}. {stage}")
+        return EXIT_OK
+    summary = run_case(case, out, progress=not args.quiet, source=args.case)
+    return _report(summary, out, args.quiet)
+
+
+def cmd_resume(args: argparse.Namespace) -> int:
+    """``stirsph resume``: continue from the last checkpoint."""
+    from .run import resume
+
+    summary = resume(args.run_dir, progress=not args.quiet)
+    return _report(summary, args.run_dir, args.quiet)
+
+
+def cmd_materials(args: argparse.Namespace) -> int:
+    """``stirsph materials``: the library, each entry with its values and sources."""
+    print(f"material library ({materials.library_path()}); use material.library = \"NAME\"\n")
+    print(materials.describe(), end="")
+    return EXIT_OK
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Runs the command line ``argv`` (default: ``sys.argv[1:]``) and returns the exit code."""
+    from .run import CoreMissing
+
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as e:  # argparse: usage errors (2), --help and --version (0)
+        return e.code if isinstance(e.code, int) else EXIT_USAGE
+    try:
+        return args.func(args)
+    except CaseError as e:
+        lines = e.problems
+        source = getattr(args, "case", None)
+        where = f"error in {source}" if source and not lines[0].startswith(source) else "error"
+        if len(lines) == 1:
+            _err(f"{where}: {lines[0]}")
+        else:
+            _err(f"{where}:")
+            for line in lines:
+                print(f"  {line}", file=sys.stderr)
+        return EXIT_USAGE
+    except CoreMissing as e:
+        _err(str(e))
+        return EXIT_INTERNAL
+    except KeyboardInterrupt:
+        _err("interrupted")
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

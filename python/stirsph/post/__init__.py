@@ -1,0 +1,5 @@
+"""Post-processing: figures drawn from plain arrays (:mod:`stirsph.post.figures`)."""
+
+from .figures import line_figure, mixing_figure, save_png, temperature_figure
+
+__all__ = ["line_figure", "mixing_figure", "save_png", "temperature_figure"]

@@ -1,0 +1,544 @@
+"""The run driver: steps the core from output event to output event and writes the run folder.
+
+A run folder holds:
+
+- ``case.resolved.toml``: the case with every key resolved (``stirsph run`` accepts it again);
+- ``run.log``: what happened, with times;
+- ``timeseries.csv``: one row of ``sim.diagnostics()`` per ``output.timeseries_interval``;
+- ``line_NAME.csv``: the sampling lines, one block of rows per sampling time;
+- ``particles.pvd``: the ParaView series of every particle set (one block per set: part 0
+  workpiece, 1 tool, 2 wall, 3 tracer), and ``workpiece.pvd``, ``tool.pvd``, ``wall.pvd``
+  (``tracer.pvd`` where the scheme has tracers) for one set alone; frames in
+  ``vtu/SET_NNNNNN.vtu``;
+- ``checkpoint.bin`` + ``checkpoint.json``: the last checkpoint, for ``stirsph resume``;
+- ``summary.json``: the core's summary, the version, the wall time, warnings and the status;
+- ``figures/``: ``mixing_t1.0s.png`` etc. at ``output.mixing_times``, ``temperature_end.png``
+  and ``line_NAME.png`` at the end.
+
+VTU layout: each particle set has its own frames (not one file with a ``set`` field), because
+the sets carry different fields and sizes; ``particles.pvd`` gathers them as the parts of one
+series. Every field of ``sim.fields(SET)`` but ``x`` (the points) is a point field, (n, 2)
+vectors padded with z = 0, particles as VTK_VERTEX cells.
+
+Every file is written atomically; the time series and lines are rewritten at each checkpoint
+and at the end, so a run killed at any moment leaves valid files.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import heapq
+import importlib
+import itertools
+import shutil
+import signal
+import threading
+import time as _time
+from pathlib import Path
+from typing import Any, Iterator
+
+import numpy as np
+
+from . import __version__
+from . import io as sio
+from .case import CaseError, core_json, line_times, load_case, resolved_toml
+
+TIMESERIES_COLUMNS = ("t_s", "T_max_C", "heat_W_per_m", "loss_W_per_m", "stored_J_per_m",
+                      "torque_N_m_per_m", "force_x_N_per_m", "force_y_N_per_m")
+LINE_COLUMNS = ("t_s", "x_m", "y_m", "T_C", "vx_m_s", "vy_m_s", "p_Pa", "mu_Pa_s")
+SAMPLE_KEYS = LINE_COLUMNS[3:]
+PARTICLE_SETS = ("workpiece", "tool", "wall", "tracer")
+ALL_SETS_PVD = "particles.pvd"
+RESOLVED_CASE = "case.resolved.toml"
+TIMESERIES = "timeseries.csv"
+SUMMARY = "summary.json"
+LOG = "run.log"
+FIGURES = "figures"
+#: Wall-clock seconds per call of ``sim.advance``: how often the driver regains control to
+#: update the progress bar and notice SIGINT/SIGTERM (the step sequence does not depend on it).
+CHUNK_WALL_S = 0.25
+#: Significant digits to which event times are rounded, so that 60 * 0.05 and 3.0 coincide.
+_TIME_DIGITS = 12
+
+
+class CoreMissing(RuntimeError):
+    """The compiled core ``stirsph._core`` cannot be imported."""
+
+
+def core():
+    """The compiled core module; :class:`CoreMissing` with a build hint when it is not built."""
+    try:
+        return importlib.import_module("stirsph._core")
+    except ImportError as e:
+        raise CoreMissing(
+            f"the compiled core stirsph._core is not available ({e}); build it with "
+            "`pip install .` or `maturin develop --release`"
+        ) from None
+
+
+def new_simulation(case: dict):
+    """A core Simulation of a resolved case; a case the core refuses is a :class:`CaseError`."""
+    try:
+        return core().Simulation(core_json(case))
+    except ValueError as e:
+        raise CaseError(f"the core refused the case: {e}") from None
+
+
+# --------------------------------------------------------------------------------------------
+# The event schedule
+# --------------------------------------------------------------------------------------------
+
+
+def _round_time(t: float) -> float:
+    return float(f"{t:.{_TIME_DIGITS}g}")
+
+
+@dataclasses.dataclass
+class Event:
+    """What to do when the simulation reaches time ``t``."""
+
+    t: float
+    row: bool = False
+    frame: bool = False
+    mixing: bool = False
+    checkpoint: bool = False
+    end: bool = False
+    lines: list[int] = dataclasses.field(default_factory=list)
+
+
+def _grid(interval: float, end: float, first: int = 0) -> Iterator[float]:
+    """``k * interval`` for k = first, first + 1, ... up to ``end``."""
+    for k in itertools.count(first):
+        t = _round_time(k * interval)
+        if t > end:
+            return
+        yield t
+
+
+def events(case: dict, after: float | None = None) -> Iterator[Event]:
+    """The run's events in time order, those at equal times merged; only those later than
+    ``after`` when given (a resumed run)."""
+    out, end = case["output"], case["solver"]["end_time"]
+    streams = [
+        ((t, "row", -1) for t in itertools.chain(_grid(out["timeseries_interval"], end), [end])),
+        ((t, "frame", -1) for t in (_grid(out["vtu_interval"], end) if out["vtu_interval"] > 0
+                                    else iter(()))),
+        ((t, "checkpoint", -1) for t in _grid(out["checkpoint_interval"], end, first=1)),
+        ((t, "mixing", -1) for t in sorted(_round_time(t) for t in out["mixing_times"])),
+        iter([(end, "frame", -1), (end, "checkpoint", -1), (end, "end", -1)]),
+    ]
+    for i, line in enumerate(out["lines"]):
+        streams.append(((_round_time(t), "line", i) for t in line_times(line, end)))
+    merged = heapq.merge(*streams)
+    for t, group in itertools.groupby(merged, key=lambda item: item[0]):
+        if after is not None and t <= after:
+            continue
+        event = Event(t)
+        for _, kind, index in group:
+            if kind == "line":
+                if index not in event.lines:
+                    event.lines.append(index)
+            else:
+                setattr(event, kind, True)
+        yield event
+
+
+# --------------------------------------------------------------------------------------------
+# Log, signals, progress
+# --------------------------------------------------------------------------------------------
+
+
+class RunLog:
+    """``run.log``: timestamped lines, appended (a resumed run continues the same log)."""
+
+    def __init__(self, path: Path):
+        self._file = open(path, "a", encoding="utf-8", buffering=1)
+
+    def _write(self, level: str, message: str) -> None:
+        stamp = _time.strftime("%Y-%m-%d %H:%M:%S")
+        self._file.write(f"{stamp} {level} {message}\n")
+
+    def info(self, message: str) -> None:
+        self._write("INFO", message)
+
+    def warning(self, message: str) -> None:
+        self._write("WARNING", message)
+
+    def error(self, message: str) -> None:
+        self._write("ERROR", message)
+
+    def close(self) -> None:
+        self._file.close()
+
+
+class StopSignals:
+    """Turns SIGINT and SIGTERM into a request to stop that the driver honours between steps
+    (outputs flushed, a checkpoint written). A second signal acts at once. Installed only in the
+    main thread (elsewhere Python does not allow it)."""
+
+    def __init__(self):
+        self.signum: int | None = None
+        self._old: dict[int, Any] = {}
+
+    def _handle(self, signum, frame) -> None:
+        self.signum = signum
+        signal.signal(signum, signal.default_int_handler if signum == signal.SIGINT
+                      else signal.SIG_DFL)
+
+    def __enter__(self) -> "StopSignals":
+        if threading.current_thread() is threading.main_thread():
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                self._old[sig] = signal.signal(sig, self._handle)
+        return self
+
+    def __exit__(self, *exc) -> None:
+        for sig, old in self._old.items():
+            signal.signal(sig, old)
+
+
+def _progress(enabled: bool, end_time: float):
+    """A rich progress bar on stderr (simulated time, steps/s, time remaining), or a disabled
+    one when ``enabled`` is False or stderr is not a terminal."""
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    console = Console(stderr=True)
+    return Progress(
+        TextColumn("[bold]{task.description}"), BarColumn(),
+        TextColumn("t = {task.completed:.4g} / {task.total:.4g} s"),
+        TextColumn("{task.fields[rate]}"), TimeRemainingColumn(),
+        console=console, disable=not (enabled and console.is_terminal), transient=False,
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# The driver
+# --------------------------------------------------------------------------------------------
+
+
+def _time_label(t: float) -> str:
+    return repr(float(t))
+
+
+def _line_points(line: dict) -> np.ndarray:
+    return np.linspace(np.asarray(line["start"], float), np.asarray(line["end"], float),
+                       int(line["points"]))
+
+
+class Driver:
+    """Steps ``sim`` through the events of ``case`` and writes the run folder ``out_dir``.
+
+    ``resumed`` is the checkpoint info of a resumed run (None for a fresh one): the outputs
+    already in the folder are kept up to the restored time and later ones are redone.
+    """
+
+    def __init__(self, case: dict, out_dir: Path, sim, log: RunLog, resumed: dict | None = None):
+        self.case, self.out_dir, self.sim, self.log = case, out_dir, sim, log
+        self.columns = list(TIMESERIES_COLUMNS)
+        self.rows: list[dict] = []
+        self.lines: list[list[list[float]]] = [[] for _ in case["output"]["lines"]]
+        self.series = {name: sio.VtuSeries(out_dir, name) for name in PARTICLE_SETS}
+        self.warnings: list[str] = []
+        self.melt_warned = False
+        self.wall_before = 0.0
+        self.start_time = float(sim.time)
+        self.resumed = resumed is not None
+        if resumed is not None:
+            self._load(resumed)
+        self._t0 = _time.monotonic()
+        self._steps0 = int(sim.steps)
+
+    # ---- resuming ----------------------------------------------------------------------------
+
+    def _load(self, info: dict) -> None:
+        """Keeps the outputs of the folder up to the restored time."""
+        t_c = self.start_time
+        header, rows = sio.read_csv(self.out_dir / TIMESERIES)
+        if header:
+            self.columns = header + [c for c in TIMESERIES_COLUMNS if c not in header]
+            self.rows = [dict(zip(header, r)) for r in rows if sio.cell_float(r[0]) <= t_c]
+        for i, line in enumerate(self.case["output"]["lines"]):
+            _, rows = sio.read_csv(self.out_dir / f"line_{line['name']}.csv")
+            self.lines[i] = [[sio.cell_float(c) for c in r] for r in rows
+                             if sio.cell_float(r[0]) <= t_c]
+        for series in self.series.values():
+            series.load(t_c)
+        self.warnings = list(info.get("warnings", []))
+        self.melt_warned = bool(info.get("melt_warned", False))
+        self.wall_before = float(info.get("wall_time_s", 0.0))
+
+    # ---- events ------------------------------------------------------------------------------
+
+    def record_row(self) -> None:
+        """A row of the time series from ``sim.diagnostics()``; warns once above the solidus."""
+        row = dict(self.sim.diagnostics())
+        self.columns.extend(k for k in row if k not in self.columns)
+        self.rows.append(row)
+        T_max, T_melt = row.get("T_max_C"), self.case["material"]["T_melt_C"]
+        if T_max is not None and T_max > T_melt:
+            self.warn_melt(float(T_max), float(row.get("t_s", self.sim.time)))
+
+    def warn_melt(self, T_max: float, t: float) -> None:
+        if not self.melt_warned:
+            self.melt_warned = True
+            self.warn(f"T_max_C = {T_max:.1f} C exceeds material.T_melt_C = "
+                      f"{self.case['material']['T_melt_C']:g} C (first at t = {t:g} s): "
+                      "the model has left the solid state it describes")
+
+    def warn(self, message: str) -> None:
+        if message not in self.warnings:
+            self.warnings.append(message)
+            self.log.warning(message)
+
+    def write_frames(self) -> None:
+        """A VTU frame of each non-empty particle set."""
+        t = float(self.sim.time)
+        for name, series in self.series.items():
+            fields = self.sim.fields(name)
+            if len(fields.get("x", ())):
+                series.add(t, fields)
+        entries = [(t, f, part) for part, series in enumerate(self.series.values())
+                   for t, f in series.entries]
+        sio.write_pvd(self.out_dir / ALL_SETS_PVD, sorted(entries, key=lambda e: (e[0], e[2])))
+
+    def sample_line(self, i: int) -> None:
+        """Samples line ``i`` at the current time and rewrites its CSV."""
+        line = self.case["output"]["lines"][i]
+        points = _line_points(line)
+        values = self.sim.sample(points)
+        t = float(self.sim.time)
+        cols = [np.asarray(values[k], dtype=float) for k in SAMPLE_KEYS]
+        for j, (x, y) in enumerate(points):
+            self.lines[i].append([t, float(x), float(y)] + [float(c[j]) for c in cols])
+        self.write_line(i)
+
+    def write_line(self, i: int) -> None:
+        name = self.case["output"]["lines"][i]["name"]
+        sio.write_csv(self.out_dir / f"line_{name}.csv", LINE_COLUMNS, self.lines[i])
+
+    def flush(self) -> None:
+        """Rewrites the time series (atomically)."""
+        sio.write_csv(self.out_dir / TIMESERIES, self.columns, self.rows)
+
+    def checkpoint(self) -> None:
+        """Flushes the outputs, then writes the core's state and its info."""
+        self.flush()
+        info = {"time_s": float(self.sim.time), "steps": int(self.sim.steps),
+                "wall_time_s": self.wall_time(), "warnings": self.warnings,
+                "melt_warned": self.melt_warned, "version": __version__}
+        sio.write_checkpoint(self.out_dir, self.sim.checkpoint(), info)
+        self.log.info(f"checkpoint at t = {self.sim.time:g} s ({self.sim.steps} steps)")
+
+    def wall_time(self) -> float:
+        return self.wall_before + (_time.monotonic() - self._t0)
+
+    # ---- figures -----------------------------------------------------------------------------
+
+    def _tool_drawing(self, t: float) -> dict:
+        """Arguments that draw the pin and the boundary particles at time ``t``."""
+        tool, kind = self.case["tool"], self.case["domain"]["kind"]
+        boundary = [np.asarray(self.sim.fields(s)["x"]).reshape(-1, 2) for s in ("tool", "wall")]
+        drawing = {"boundary_x": np.concatenate(boundary), "dx": self.case["particles"]["dx"]}
+        if kind != "channel":
+            drawing["tool_centre"] = (tool["x0"] + tool["travel_speed"] * t, tool["y0"])
+            drawing["tool_radius"] = tool["radius"]
+        return drawing
+
+    def mixing_figure(self) -> None:
+        """Material points by starting side (tracers where the scheme has them)."""
+        from .post.figures import mixing_figure
+
+        t = float(self.sim.time)
+        fields = self.sim.fields("tracer")
+        if not len(fields.get("x", ())):
+            fields = self.sim.fields("workpiece")
+        domain = self.case["domain"]
+        joint = domain["joint_y"] if domain["kind"] == "fsw-plate" else None
+        path = self.out_dir / FIGURES / f"mixing_t{_time_label(t)}s.png"
+        mixing_figure(path, fields["x"], fields["side"], t=t, joint_y=joint,
+                      **self._tool_drawing(t))
+
+    def end_figures(self) -> None:
+        """The temperature field and the temperature along each line."""
+        from .post.figures import line_figure, temperature_figure
+
+        t = float(self.sim.time)
+        w = self.sim.fields("workpiece")
+        temperature_figure(self.out_dir / FIGURES / "temperature_end.png", w["x"], w["T_C"], t=t,
+                           **self._tool_drawing(t))
+        for line, rows in zip(self.case["output"]["lines"], self.lines):
+            data = np.asarray(rows, dtype=float).reshape(-1, len(LINE_COLUMNS))
+            curves = [(tt, data[data[:, 0] == tt, 1:3], data[data[:, 0] == tt, 3])
+                      for tt in dict.fromkeys(data[:, 0])]
+            line_figure(self.out_dir / FIGURES / f"line_{line['name']}.png", line["name"],
+                        line["start"], line["end"], curves)
+
+    # ---- the loop ----------------------------------------------------------------------------
+
+    def _advance(self, t: float, stop: StopSignals, bar, task) -> bool:
+        """Steps to ``t``; False when a stop signal arrived first."""
+        while True:
+            if stop.signum is not None:
+                return False
+            reached = self.sim.advance(t, CHUNK_WALL_S)
+            elapsed = max(_time.monotonic() - self._t0, 1e-9)
+            rate = (int(self.sim.steps) - self._steps0) / elapsed
+            bar.update(task, completed=float(self.sim.time), rate=f"{rate:,.0f} steps/s")
+            if reached:
+                return True
+
+    def _handle(self, event: Event) -> None:
+        figures = self.case["output"]["figures"]
+        if event.row:
+            self.record_row()
+        if event.frame:
+            self.write_frames()
+        for i in event.lines:
+            self.sample_line(i)
+        if event.mixing and figures:
+            self.mixing_figure()
+        if event.checkpoint:
+            self.checkpoint()
+
+    def run(self, progress: bool = True) -> dict:
+        """Runs to ``solver.end_time``; returns the summary (``status`` ``"done"``,
+        ``"unstable"`` or ``"interrupted"``)."""
+        unstable = core().UnstableError
+        end = self.case["solver"]["end_time"]
+        after = self.start_time if self.resumed else None
+        with StopSignals() as stop, _progress(progress, end) as bar:
+            task = bar.add_task(self.case["name"], total=end, completed=self.start_time, rate="")
+            try:
+                for event in events(self.case, after):
+                    if not self._advance(event.t, stop, bar, task):
+                        return self._interrupted(stop.signum)
+                    self._handle(event)
+            except unstable as e:
+                return self._unstable(str(e))
+        return self._done()
+
+    # ---- endings -----------------------------------------------------------------------------
+
+    def summary(self, status: str, **extra) -> dict:
+        """``sim.summary()`` with the version, wall time, warnings and status; written to
+        summary.json."""
+        core_summary = dict(self.sim.summary())
+        T_max = core_summary.get("T_max_C")
+        if T_max is not None and T_max > self.case["material"]["T_melt_C"]:
+            self.warn_melt(float(T_max), float(self.sim.time))
+        warnings = list(dict.fromkeys(list(core_summary.pop("warnings", [])) + self.warnings))
+        summary = {"version": __version__, "status": status, "t_s": float(self.sim.time),
+                   "wall_time_s": self.wall_time(), **core_summary, "warnings": warnings, **extra}
+        sio.write_json(self.out_dir / SUMMARY, summary)
+        return summary
+
+    def _done(self) -> dict:
+        self.flush()
+        if self.case["output"]["figures"]:
+            self.end_figures()
+        summary = self.summary("done")
+        self.log.info(f"done at t = {self.sim.time:g} s: {self.sim.steps} steps, "
+                      f"{summary['wall_time_s']:.1f} s wall time")
+        return summary
+
+    def _unstable(self, diagnosis: str) -> dict:
+        """The state is the last good one: its row and frame are written, the last checkpoint
+        is kept as it was."""
+        self.log.error(f"unstable after t = {self.sim.time:g} s: {diagnosis}")
+        t = float(self.sim.time)
+        if not self.rows or sio.cell_float(str(self.rows[-1].get("t_s", ""))) < t:
+            self.record_row()
+        if all(not s.entries or s.entries[-1][0] < t for s in self.series.values()):
+            self.write_frames()
+        self.flush()
+        return self.summary("unstable", diagnosis=diagnosis)
+
+    def _interrupted(self, signum: int) -> dict:
+        name = signal.Signals(signum).name
+        self.log.warning(f"{name} at t = {self.sim.time:g} s: outputs flushed, checkpoint written")
+        self.checkpoint()
+        return self.summary("interrupted", signal=name)
+
+
+# --------------------------------------------------------------------------------------------
+# Entry points
+# --------------------------------------------------------------------------------------------
+
+
+def _clear_previous(out_dir: Path) -> None:
+    """Removes the files an earlier run wrote in ``out_dir`` (only stirsph's own file names)."""
+    for name in (RESOLVED_CASE, LOG, TIMESERIES, SUMMARY, sio.CHECKPOINT_BIN, sio.CHECKPOINT_JSON):
+        (out_dir / name).unlink(missing_ok=True)
+    for pattern in ["line_*.csv", ALL_SETS_PVD] + [f"{s}.pvd" for s in PARTICLE_SETS]:
+        for path in out_dir.glob(pattern):
+            path.unlink()
+    for s in PARTICLE_SETS:
+        for path in (out_dir / "vtu").glob(f"{s}_*.vtu"):
+            path.unlink()
+    for pattern in ("mixing_t*s.png", "temperature_end.png", "line_*.png"):
+        for path in (out_dir / FIGURES).glob(pattern):
+            path.unlink()
+    for folder in (out_dir / "vtu", out_dir / FIGURES):
+        if folder.is_dir() and not any(folder.iterdir()):
+            shutil.rmtree(folder)
+
+
+def run_case(case: dict, out_dir: str | Path, progress: bool = True,
+             source: str | Path | None = None) -> dict:
+    """Runs a resolved case into ``out_dir`` and returns the summary (also in summary.json).
+
+    The core's Simulation is built before anything is written, so a case the core refuses
+    (:class:`CaseError`) leaves the disk untouched. An earlier run's files in ``out_dir`` are
+    replaced. ``source`` is the case file, named in case.resolved.toml.
+    """
+    sim = new_simulation(case)
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    _clear_previous(out_dir)
+    sio.atomic_write_text(out_dir / RESOLVED_CASE, resolved_toml(case, __version__, source))
+    log = RunLog(out_dir / LOG)
+    try:
+        log.info(f"stirsph {__version__}: run {case['name']!r}"
+                 + (f" from {source}" if source else "") + f" into {out_dir}")
+        log.info("stages: " + ", ".join(sim.stages()))
+        return Driver(case, out_dir, sim, log).run(progress)
+    finally:
+        log.close()
+
+
+def resume(run_dir: str | Path, progress: bool = True) -> dict:
+    """Continues the run in ``run_dir`` from its last checkpoint to ``solver.end_time`` of its
+    case.resolved.toml, keeping the outputs up to the checkpoint and appending the rest.
+    :class:`CaseError` when the folder holds no resolved case or no checkpoint."""
+    run_dir = Path(run_dir)
+    if not (run_dir / RESOLVED_CASE).is_file():
+        raise CaseError(f"{run_dir}: not a run folder (no {RESOLVED_CASE})")
+    case = load_case(run_dir / RESOLVED_CASE)
+    try:
+        state, info = sio.read_checkpoint(run_dir)
+    except FileNotFoundError:
+        raise CaseError(f"{run_dir}: no {sio.CHECKPOINT_BIN} to resume from") from None
+    sim = core().Simulation.restore(state)
+    log = RunLog(run_dir / LOG)
+    try:
+        log.info(f"stirsph {__version__}: resume {case['name']!r} at t = {sim.time:g} s "
+                 f"({sim.steps} steps)")
+        return Driver(case, run_dir, sim, log, resumed=info).run(progress)
+    finally:
+        log.close()
+
+
+def exit_code(summary: dict) -> int:
+    """The CLI's exit code for a run's summary: 0 done, 3 unstable, 128 + signal interrupted."""
+    status = summary.get("status")
+    if status == "done":
+        return 0
+    if status == "unstable":
+        return 3
+    if status == "interrupted":
+        return 128 + int(signal.Signals[summary["signal"]])
+    return 1
+
+
+__all__ = ["CoreMissing", "Driver", "Event", "core", "events", "exit_code", "new_simulation",
+           "resume", "run_case"]
