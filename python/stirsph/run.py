@@ -409,6 +409,8 @@ class Driver:
         with StopSignals() as stop, _progress(progress, end) as bar:
             task = bar.add_task(self.case["name"], total=end, completed=self.start_time, rate="")
             try:
+                if not self.resumed:
+                    self.checkpoint()  # t = 0: an unstable start still leaves a good checkpoint
                 for event in events(self.case, after):
                     if not self._advance(event.t, stop, bar, task):
                         return self._interrupted(stop.signum)

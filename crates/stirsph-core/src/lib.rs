@@ -18,6 +18,8 @@ pub mod tool;
 pub mod vec2;
 
 #[cfg(test)]
+mod sim_tests;
+#[cfg(test)]
 pub mod testing;
 
 pub use case::Case;

@@ -1,0 +1,42 @@
+"""Smoke: every case file in cases/ (and cases/verify/) resolves, builds its particle sets and
+runs a few steps through the CLI with the real core, writing a run folder with a summary."""
+import json
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("stirsph._core")
+from stirsph.cli import main  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+CASES = sorted(p for p in (ROOT / "cases").rglob("*.toml") if p.name != "defaults.toml")
+
+
+@pytest.mark.parametrize("case", CASES, ids=[str(p.relative_to(ROOT / "cases")) for p in CASES])
+def test_case_runs_a_few_steps(case, tmp_path):
+    out = tmp_path / "run"
+    # A tiny end time (lines and figures at later times are moved to "end" by the override of
+    # every output time) keeps this to a few steps at the case's own resolution.
+    rc = main(["run", str(case), "--out", str(out), "--quiet", "--set", "solver.max_steps=20",
+               "--set", "solver.end_time=1e-12", "--set", "output.mixing_times=[]",
+               "--set", "output.lines=[]", "--set", "output.figures=false"])
+    assert rc == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["steps"] >= 1
+    assert summary["particles"] > 0
+    for name in ("case.resolved.toml", "timeseries.csv"):
+        assert (out / name).exists()
+
+
+def test_unstable_run_exits_3_with_a_diagnosis(tmp_path, capsys):
+    """Time steps 8 times the viscous limit blow the explicit scheme up: exit 3, a diagnosis
+    naming a particle, and a summary that says so."""
+    out = tmp_path / "run"
+    rc = main(["run", str(ROOT / "cases/paper-validation.toml"), "--out", str(out), "--quiet",
+               "--set", "particles.dx=1e-3", "--set", "solver.cfl_viscous=1.0",
+               "--set", "solver.cfl_acoustic=1.0", "--set", "solver.cfl_force=1.0",
+               "--set", "output.figures=false", "--set", "output.vtu_interval=0"])
+    assert rc == 3
+    err = capsys.readouterr().err
+    assert "particle id" in err
+    assert (out / "checkpoint.bin").exists()
