@@ -6,8 +6,9 @@ Builds the paper-validation plate (50 x 20 mm, pin, clamped walls) with dx chose
 workpiece holds about --particles particles (h = 1.3 dx: about 21 neighbours in 2D), takes a few
 warm-up steps, then times --steps steps, --repeats times, and reports the median. The thread count
 is set through RAYON_NUM_THREADS in a child process (rayon reads it once per process). Also
-reports, measured in the same run, the stage profile (where the time goes) and the peak resident
-memory. Benchmarks record figures; they assert nothing.
+reports, measured in the same run, the baseline with the neighbour lists rebuilt every step
+(interleaved with the measured blocks), the stage profile over all timed steps (where the time
+goes) and the peak resident memory. Benchmarks record figures; they assert nothing.
 """
 from __future__ import annotations
 
@@ -20,6 +21,20 @@ import statistics
 import subprocess
 import sys
 import time
+
+
+def time_steps(sim, steps: int, repeats: int) -> list[float]:
+    """Seconds per step of `repeats` blocks of `steps` steps."""
+    walls = []
+    for _ in range(repeats):
+        s0 = sim.steps
+        t_start = time.perf_counter()
+        while sim.steps - s0 < steps:
+            # advance() lands exactly on its target; ask for a far target and no wall budget so
+            # that it returns after one step, then count the steps taken.
+            sim.advance(1.0, 0.0)
+        walls.append((time.perf_counter() - t_start) / (sim.steps - s0))
+    return walls
 
 
 def measure(particles: int, steps: int, repeats: int) -> dict:
@@ -37,15 +52,14 @@ def measure(particles: int, steps: int, repeats: int) -> dict:
     # Warm-up: a few steps (the first steps also reorder the particles in cell order).
     dt_guess = 1e-9
     sim.advance(sim.time + dt_guess * 5)
-    walls = []
+    # Interleave the engine's default (neighbour lists cached with a Verlet skin) and the
+    # baseline (lists rebuilt every step) so both see the same machine load.
+    walls, base = [], []
     for _ in range(repeats):
-        s0 = sim.steps
-        t_start = time.perf_counter()
-        while sim.steps - s0 < steps:
-            # advance() lands exactly on its target; ask for a far target and a tiny wall budget
-            # so that it returns after about one step, then count steps taken.
-            sim.advance(1.0, 0.0)
-        walls.append((time.perf_counter() - t_start) / (sim.steps - s0))
+        sim.set_neighbor_skin(0.0)
+        base += time_steps(sim, steps, 1)
+        sim.set_neighbor_skin(0.1)
+        walls += time_steps(sim, steps, 1)
     per_step = statistics.median(walls)
     prof = sim.summary()["profile_s"]
     tot = sum(prof.values())
@@ -58,6 +72,8 @@ def measure(particles: int, steps: int, repeats: int) -> dict:
         "seconds_per_step_median": per_step,
         "seconds_per_step_all": walls,
         "particle_steps_per_s": n / per_step,
+        "baseline_rebuild_every_step_particle_steps_per_s": n / statistics.median(base),
+        "speedup_over_baseline": statistics.median(base) / per_step,
         "profile_fraction": {k: v / tot for k, v in prof.items()} if tot > 0 else {},
         "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
     }

@@ -7,6 +7,7 @@ use crate::model::Model;
 use crate::particles::ParticleSet;
 use crate::schemes::rates::Loads;
 use crate::schemes::timestep::{stable_dt, LIMITS};
+use crate::schemes::neighbors::{NeighborCache, SKIN_FRACTION};
 use crate::schemes::wcsph_verlet;
 use crate::setup::build_sets;
 use crate::vec2::{norm, V2};
@@ -60,6 +61,8 @@ pub struct Simulation {
     pub loads: Loads,
     pub last_dt: f64,
     pub last_limit: usize,
+    /// Neighbour lists reused between steps (not part of the state: rebuilt after a restore).
+    pub neighbors: NeighborCache,
 }
 
 impl Simulation {
@@ -80,7 +83,7 @@ impl Simulation {
         let ledger = Ledger::new(&model, &state);
         let mu_min = state.work.mu.iter().cloned().fold(f64::INFINITY, f64::min);
         let stats = Stats { t_max: max_temp(&state.work), mu_min, ..Default::default() };
-        let mut sim = Simulation { case, model, state, ledger, stats, loads, last_dt: 0.0, last_limit: 0 };
+        let mut sim = Simulation { case, model, state, ledger, stats, loads, last_dt: 0.0, last_limit: 0, neighbors: NeighborCache::new(SKIN_FRACTION) };
         sim.check_regime();
         Ok(sim)
     }
@@ -96,13 +99,13 @@ impl Simulation {
     pub fn restore(c: Checkpoint) -> Result<Simulation, RunError> {
         c.case.validate()?;
         let model = Model::from_case(&c.case);
-        Ok(Simulation { case: c.case, model, state: c.state, ledger: c.ledger, stats: c.stats, loads: c.loads, last_dt: 0.0, last_limit: 0 })
+        Ok(Simulation { case: c.case, model, state: c.state, ledger: c.ledger, stats: c.stats, loads: c.loads, last_dt: 0.0, last_limit: 0, neighbors: NeighborCache::new(SKIN_FRACTION) })
     }
 
     /// The ordered stages of one step, for `--dry-run`.
     pub fn stages(&self) -> Vec<String> {
         let mut s = vec![
-            "reorder workpiece in cell order (every 25 steps)".to_string(),
+            "reorder workpiece in cell order (every 100 steps)".to_string(),
             "time step: min(acoustic, viscous, thermal, force)".into(),
             "drift x (eq 55, XSPH velocity) and predict v, rho, T".into(),
             "move tool particles by the motion program (eq 54); translate walls".into(),
@@ -142,7 +145,7 @@ impl Simulation {
                 dt = 0.5 * remaining; // two balanced steps instead of a tiny last one
             }
             let before = self.loads;
-            let after = wcsph_verlet::step(&self.model, &mut self.state, dt, &mut self.stats.profile);
+            let after = wcsph_verlet::step(&self.model, &mut self.state, dt, &mut self.stats.profile, &mut self.neighbors);
             if let Some(diag) = self.diagnose() {
                 return self.fail(snapshot, diag);
             }
@@ -166,6 +169,7 @@ impl Simulation {
     fn fail(&mut self, snap: (State, Ledger, Stats, Loads), diagnosis: String) -> Result<bool, RunError> {
         let (time, step) = (self.state.time, self.state.steps);
         self.state = snap.0;
+        self.neighbors.invalidate();
         self.ledger = snap.1;
         self.stats = snap.2;
         self.loads = snap.3;

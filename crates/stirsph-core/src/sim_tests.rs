@@ -69,3 +69,23 @@ fn a_blown_up_state_is_diagnosed_and_the_last_good_state_kept() {
         other => panic!("expected an instability, got {:?}", other.map(|_| sim.state.time)),
     }
 }
+
+#[test]
+fn cached_neighbour_lists_give_the_same_run_as_lists_rebuilt_every_step() {
+    let case = coarse_weld(ToolThermal::Adiabatic);
+    let mut a = Simulation::new(case.clone()).unwrap();
+    let mut b = Simulation::new(case).unwrap();
+    b.neighbors = crate::schemes::neighbors::NeighborCache::new(0.0);
+    a.advance(2e-3, f64::INFINITY).unwrap();
+    b.advance(2e-3, f64::INFINITY).unwrap();
+    assert!(a.neighbors.builds < b.neighbors.builds, "the cache must save builds: {} vs {}", a.neighbors.builds, b.neighbors.builds);
+    assert_eq!(a.state.steps, b.state.steps);
+    let scale = b.state.work.v.iter().map(|v| v[0].abs().max(v[1].abs())).fold(0.0, f64::max);
+    for i in 0..a.state.work.len() {
+        for c in 0..2 {
+            assert!((a.state.work.v[i][c] - b.state.work.v[i][c]).abs() <= 1e-12 * scale);
+            assert!((a.state.work.x[i][c] - b.state.work.x[i][c]).abs() <= 1e-15);
+        }
+        assert!((a.state.work.temp[i] - b.state.work.temp[i]).abs() <= 1e-12 * b.state.work.temp[i]);
+    }
+}

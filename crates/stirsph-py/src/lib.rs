@@ -54,6 +54,12 @@ impl Simulation {
         py.detach(|| sim.advance(t_target, max_wall_s)).map_err(to_py_err)
     }
 
+    /// Sets the Verlet skin of the neighbour-list cache (fraction of the support; 0 rebuilds the
+    /// lists every step). For benchmarks: results do not depend on it.
+    fn set_neighbor_skin(&mut self, fraction: f64) {
+        self.inner.neighbors = stirsph_core::schemes::neighbors::NeighborCache::new(fraction);
+    }
+
     fn stages(&self) -> Vec<String> {
         self.inner.stages()
     }

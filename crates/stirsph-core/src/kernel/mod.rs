@@ -166,6 +166,23 @@ impl Kernel {
         self.alpha_f * self.kind.shape_dq_over_q(r * self.inv_h)
     }
 
+    /// (W(r), dW/dr / r) together, for pair loops that need both: the Gaussian evaluates its
+    /// exponential once. Equal to (`w(r)`, `f_over_r(r)`).
+    #[inline]
+    pub fn w_and_f_over_r(&self, r: f64) -> (f64, f64) {
+        if r >= self.support {
+            return (0.0, 0.0);
+        }
+        let q = r * self.inv_h;
+        match self.kind {
+            KernelKind::Gaussian => {
+                let e = (-q * q).exp();
+                (self.alpha * e, self.alpha_f * (-2.0 * e))
+            }
+            k => (self.alpha * k.shape(q), self.alpha_f * k.shape_dq_over_q(q)),
+        }
+    }
+
     /// grad_a W(|x_a - x_b|) in 2D: f_over_r(r) dx, with dx = x_a - x_b and r = |dx|.
     #[inline]
     pub fn grad_w2(&self, dx: [f64; 2], r: f64) -> [f64; 2] {

@@ -340,3 +340,18 @@ fn new_rejects_zero_h() {
 fn new_rejects_negative_h() {
     Kernel::new(KernelKind::CubicSpline, 3, -0.5);
 }
+
+#[test]
+fn w_and_f_over_r_equals_the_separate_evaluations() {
+    for kind in KernelKind::ALL {
+        for dim in [2, 3] {
+            let k = Kernel::new(kind, dim, 0.7);
+            for i in 0..=400 {
+                let r = k.support_radius() * 1.1 * i as f64 / 400.0;
+                let (w, f) = k.w_and_f_over_r(r);
+                assert!((w - k.w(r)).abs() <= 1e-15 * k.w(0.0), "{kind:?} {dim} w at {r}");
+                assert!((f - k.f_over_r(r)).abs() <= 1e-15 * k.f_over_r(0.0).abs(), "{kind:?} {dim} f at {r}");
+            }
+        }
+    }
+}

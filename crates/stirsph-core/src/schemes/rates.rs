@@ -69,8 +69,8 @@ fn pair(model: &Model, xa: V2, xb: V2) -> Pair {
     let x_ab = model.periodic.min_image(sub(xa, xb));
     let r2 = dot(x_ab, x_ab);
     let r = r2.sqrt();
-    let fr = model.kernel.f_over_r(r);
-    Pair { x_ab, r2, w: model.kernel.w(r), grad: scale(x_ab, fr) }
+    let (w, fr) = model.kernel.w_and_f_over_r(r);
+    Pair { x_ab, r2, w, grad: scale(x_ab, fr) }
 }
 
 /// A boundary set as the workpiece loop sees it.

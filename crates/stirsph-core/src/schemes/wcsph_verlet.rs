@@ -16,13 +16,13 @@
 use crate::model::Model;
 use crate::neighbors::CellGrid;
 use crate::particles::ParticleSet;
-use crate::schemes::neighbors;
+use crate::schemes::neighbors::{self, NeighborCache};
 use crate::schemes::rates::{evaluate, update_viscosity, Loads};
 use crate::sim::State;
 use crate::vec2::{add, scale};
 
 /// Steps between reorderings of the workpiece in cell order.
-pub const REORDER_EVERY: u64 = 25;
+pub const REORDER_EVERY: u64 = 100;
 
 /// The rates at the current state (called once at t = 0 and after a restore).
 pub fn initialise(model: &Model, st: &mut State) -> Loads {
@@ -74,12 +74,13 @@ pub struct Profile {
 }
 
 /// Advances the state by dt; returns the loads at t^(n+1).
-pub fn step(model: &Model, st: &mut State, dt: f64, prof: &mut Profile) -> Loads {
+pub fn step(model: &Model, st: &mut State, dt: f64, prof: &mut Profile, cache: &mut NeighborCache) -> Loads {
     let clock = std::time::Instant::now();
     if st.steps % REORDER_EVERY == 0 && !st.work.is_empty() {
         let grid = CellGrid::build(&st.work.x, model.kernel.support_radius(), model.periodic);
         let perm = grid.sorted_indices().to_vec();
         st.work.permute(&perm);
+        cache.invalidate();
     }
     let mut lap = {
         let mut last = clock;
@@ -126,11 +127,11 @@ pub fn step(model: &Model, st: &mut State, dt: f64, prof: &mut Profile) -> Loads
 
     prof.integrate_s += lap();
     // Rates at n+1.
-    let nb = neighbors::build(model, &st.work, &st.tool, &st.wall, tool_thermal);
+    let nb = cache.get(model, &st.work, &st.tool, &st.wall, tool_thermal);
     prof.neighbors_s += lap();
-    update_viscosity(model, &mut st.work, &st.tool, &st.wall, &nb);
+    update_viscosity(model, &mut st.work, &st.tool, &st.wall, nb);
     prof.viscosity_s += lap();
-    let loads = evaluate(model, t1, &mut st.work, &mut st.tool, &mut st.wall, &nb);
+    let loads = evaluate(model, t1, &mut st.work, &mut st.tool, &mut st.wall, nb);
     prof.rates_s += lap();
 
     // Corrector (eq 55).
