@@ -40,3 +40,20 @@ def test_unstable_run_exits_3_with_a_diagnosis(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "particle id" in err
     assert (out / "checkpoint.bin").exists()
+
+
+def test_two_lines_at_the_same_time_are_both_written(tmp_path):
+    """Regression: every sampling line due at a time gets its CSV (a late-binding generator once
+    gave all lines the last line's index)."""
+    out = tmp_path / "run"
+    lines = ('[{name="AA", start=[0.0, 0.01], end=[0.05, 0.01], points=11, times=["end"]},'
+             ' {name="BB", start=[0.025, 0.0], end=[0.025, 0.02], points=11, times=["end"]}]')
+    rc = main(["run", str(ROOT / "cases/paper-validation.toml"), "--out", str(out), "--quiet",
+               "--set", "particles.dx=1e-3", "--set", "solver.end_time=0.002",
+               "--set", "output.mixing_times=[]", "--set", f"output.lines={lines}",
+               "--set", "output.figures=false", "--set", "output.vtu_interval=0"])
+    assert rc == 0
+    for name in ("AA", "BB"):
+        text = (out / f"line_{name}.csv").read_text().splitlines()
+        assert text[0].startswith("t_s,x_m,y_m,T_C")
+        assert len(text) == 1 + 11
