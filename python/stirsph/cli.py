@@ -3,11 +3,12 @@
     stirsph run CASE.toml [--out DIR] [--set section.key=value ...] [--dry-run] [--quiet]
     stirsph resume RUN_DIR [--quiet]
     stirsph materials
+    stirsph verify [NAME ...] [--fine] [--out DIR] [--docs]
 
 Exit codes: 0 done; 1 internal error (such as a core that is not built); 2 bad input or usage
 (the message on stderr, no traceback); 3 unstable or not converged (the diagnosis on stderr,
-the last good checkpoint kept); 130 after SIGINT and 143 after SIGTERM (the outputs written so
-far stay valid, and ``stirsph resume`` continues).
+the last good checkpoint kept); 4 ``stirsph verify`` with a bound missed; 130 after SIGINT and
+143 after SIGTERM (the outputs written so far stay valid, and ``stirsph resume`` continues).
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ from . import __version__, materials
 from .case import CaseError, load_case, resolved_toml
 
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE, EXIT_UNSTABLE = 0, 1, 2, 3
+#: ``stirsph verify``: some bound was missed.
+EXIT_VERIFY_FAILED = 4
 
 
 def _err(message: str) -> None:
@@ -54,6 +57,19 @@ def build_parser() -> argparse.ArgumentParser:
     mats = sub.add_parser("materials", help="list the material library with its sources",
                           description="List the material library with its sources.")
     mats.set_defaults(func=cmd_materials)
+
+    ver = sub.add_parser("verify", help="run the verification suite and write its reports",
+                         description="Run the verification cases (cases/verify/) against their "
+                         "exact solutions; exit code 0 only when every bound passed.")
+    ver.add_argument("names", metavar="NAME", nargs="*",
+                     help="cases to run (name or label, e.g. couette or V1; default: all)")
+    ver.add_argument("--fine", action="store_true",
+                     help="also run finer resolutions and report the observed order in dx")
+    ver.add_argument("--out", metavar="DIR", type=Path, default=Path("runs/verify"),
+                     help="output folder (default: runs/verify)")
+    ver.add_argument("--docs", action="store_true",
+                     help="then write docs/validation.md (and docs/validation/) from the reports")
+    ver.set_defaults(func=cmd_verify)
     return parser
 
 
@@ -110,6 +126,21 @@ def cmd_materials(args: argparse.Namespace) -> int:
     print(f"material library ({materials.library_path()}); use material.library = \"NAME\"\n")
     print(materials.describe(), end="")
     return EXIT_OK
+
+
+def cmd_verify(args: argparse.Namespace) -> int:
+    """``stirsph verify``: run the cases, write the reports; 0 only when every bound passed."""
+    from .verify import report, runner
+
+    result = runner.verify(args.names or None, fine=args.fine, out=args.out)
+    if args.docs:
+        path = report.write_docs(args.out)
+        print(f"wrote {path}")
+    names = [runner.by_name(n).name for n in args.names] if args.names else None
+    ok = runner.all_passed(result, names)
+    print(f"verification: {'every bound passed' if ok else 'some bounds FAILED'}; "
+          f"reports in {args.out}")
+    return EXIT_OK if ok else EXIT_VERIFY_FAILED
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,0 +1,67 @@
+"""V4 (Taylor-Couette): rotating tool particles, curved walls and the torque diagnostic, against
+u_theta = A r + B / r and T' = 4 pi mu W R1^2 R2^2 / (R2^2 - R1^2).
+
+Metrics: relative L2 error of u_theta over the interior points of the ``radial`` line (the end
+points are the walls' boundary values) at the end time, bound 1%; relative error of the torque the
+inner cylinder supplies (last row of timeseries.csv, ``torque_N_m_per_m``, positive along its
+rotation), bound 2%.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import exact
+from .base import Curve, Metric, Panel, VerifyCase, read_line, read_timeseries, rel_l2
+
+
+class TaylorCouette(VerifyCase):
+    name, label, title = "taylor-couette", "V4", "Taylor-Couette"
+    order_metric = "u_theta_l2"
+    fine_factors = (1.5,)
+    u_bound, torque_bound = 0.01, 0.02
+
+    def geometry(self, case):
+        return (case["tool"]["radius"], case["domain"]["outer_radius"],
+                case["tool"]["angular_velocity"])
+
+    def exact_u(self, r, case):
+        R1, R2, W = self.geometry(case)
+        return exact.taylor_couette(r, R1, R2, W)
+
+    def exact_torque(self, case):
+        R1, R2, W = self.geometry(case)
+        return exact.taylor_couette_torque(case["material"]["viscosity"], R1, R2, W)
+
+    def evaluate(self, run_dir: Path, case: dict):
+        R1, R2, W = self.geometry(case)
+        line = read_line(run_dir, "radial")
+        cols = line[max(line)]
+        cx, cy = case["tool"]["x0"], case["tool"]["y0"]
+        dx_, dy_ = cols["x_m"] - cx, cols["y_m"] - cy
+        r = np.hypot(dx_, dy_)
+        u = (dx_ * cols["vy_m_s"] - dy_ * cols["vx_m_s"]) / r
+        inside = (r > R1 * (1 + 1e-9)) & (r < R2 * (1 - 1e-9))
+        ue = self.exact_u(r, case)
+        ts = read_timeseries(run_dir)
+        torque = float(ts["torque_N_m_per_m"][-1]) * np.sign(W)
+        t_exact = float(self.exact_torque(case))
+        metrics = {
+            "u_theta_l2": Metric(rel_l2(u[inside], ue[inside]), self.u_bound,
+                                 "relative L2 error of u_theta on the radial line at the end time"),
+            "torque": Metric(abs(torque / t_exact - 1.0), self.torque_bound,
+                             f"relative torque error (SPH {torque:.5g}, exact {t_exact:.5g} N m/m)"),
+        }
+        panels = [
+            Panel("u_theta along the radial line", "r (mm)", "u_theta (m/s)",
+                  [Curve(f"t = {max(line):g} s", r * 1e3, u, ue)]),
+            Panel("torque on the inner cylinder", "t (s)", "T' (N m/m)",
+                  [Curve("", ts["t_s"], ts["torque_N_m_per_m"] * np.sign(W),
+                         np.full_like(ts["t_s"], t_exact))]),
+        ]
+        return metrics, panels
+
+
+CASES = [TaylorCouette()]

@@ -1,0 +1,18 @@
+"""The verification cases, in the order of verification.md."""
+
+from __future__ import annotations
+
+from . import cases_annulus, cases_channel
+from .base import VerifyCase
+
+CASES: list[VerifyCase] = [*cases_channel.CASES, *cases_annulus.CASES]
+
+
+def by_name(name: str) -> VerifyCase:
+    for vc in CASES:
+        if vc.name == name or vc.label.lower() == name.lower():
+            return vc
+    from ..case import CaseError
+
+    raise CaseError(f"no verification case {name!r}; known: "
+                    + ", ".join(f"{c.name} ({c.label})" for c in CASES))
