@@ -657,6 +657,20 @@ def _check_annulus(case: dict, schema: Schema, problems: list[str]) -> None:
     _check_pin_resolution(case, schema, problems)
 
 
+def _check_box(case: dict, schema: Schema, problems: list[str]) -> None:
+    """box: at least 4 particles along each side; a second material or a step inside the box."""
+    d, dx = case["domain"], case["particles"]["dx"]
+    for key in ("length", "width"):
+        if d[key] < 4 * dx:
+            problems.append(_problem(schema, f"domain.{key}", d[key],
+                                     f">= 4 particles.dx = {_g(4 * dx)}",
+                                     "fewer than 4 particles across the box"))
+    if case["thermal"]["initial"] == "step" and not 0 < d["interface_x"] < d["length"]:
+        problems.append(_problem(schema, "domain.interface_x", d["interface_x"],
+                                 f"in (0, domain.length = {_g(d['length'])})",
+                                 "thermal.initial = \"step\" needs the step inside the box"))
+
+
 #: Kernel support radius over h (as the core's kernels: the Gaussian truncated at 3 h).
 KERNEL_SUPPORT_Q = {"cubic-spline": 2.0, "gaussian": 3.0, "wendland-c2": 2.0}
 
@@ -747,8 +761,8 @@ def physical_problems(case: dict, schema: Schema, problems: list[str]) -> list[s
                                  "a non-empty name of letters, digits, '.', '-' and '_'",
                                  "the run folder is named after it"))
     kind = case["domain"]["kind"]
-    {"fsw-plate": _check_plate, "annulus": _check_annulus, "channel": _check_channel}[kind](
-        case, schema, problems)
+    {"fsw-plate": _check_plate, "annulus": _check_annulus, "channel": _check_channel,
+     "box": _check_box}[kind](case, schema, problems)
     _check_times(case, schema, problems)
     _check_temperatures(case, schema, problems)
     _check_caps(case, schema, problems)

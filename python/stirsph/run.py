@@ -339,7 +339,7 @@ class Driver:
         tool, kind = self.case["tool"], self.case["domain"]["kind"]
         boundary = [np.asarray(self.sim.fields(s)["x"]).reshape(-1, 2) for s in ("tool", "wall")]
         drawing = {"boundary_x": np.concatenate(boundary), "dx": self.case["particles"]["dx"]}
-        if kind != "channel":
+        if kind not in ("channel", "box"):
             drawing["tool_centre"] = (tool["x0"] + tool["travel_speed"] * t, tool["y0"])
             drawing["tool_radius"] = tool["radius"]
         return drawing

@@ -77,6 +77,13 @@ pub struct Solver {
     pub cfl_force: f64,
     pub warn_reynolds: f64,
     pub warn_mach: f64,
+    /// false: particles do not move, only the energy equation is integrated (thermal-only cases).
+    #[serde(default = "default_true")]
+    pub flow: bool,
+}
+
+fn default_true() -> bool {
+    true
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -93,6 +100,8 @@ pub enum DomainKind {
     FswPlate,
     Channel,
     Annulus,
+    /// Rectangle [0, length] x [0, width] with wall particles around it and no tool.
+    Box,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -105,6 +114,9 @@ pub struct Domain {
     pub outer_radius: f64,
     pub top_wall_velocity: f64,
     pub body_force_x: f64,
+    /// box: particles that start at x < interface_x are of `material.second` (none when <= 0).
+    #[serde(default)]
+    pub interface_x: f64,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
@@ -152,6 +164,17 @@ pub struct Material {
     pub linear_temperature: LinearTemperatureParams,
     pub sheppard_wright: SheppardWrightParams,
     pub power_law: PowerLawParams,
+    /// Thermal properties of the second material of a box (x < domain.interface_x).
+    #[serde(default)]
+    pub second: SecondMaterial,
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct SecondMaterial {
+    pub density: f64,
+    pub specific_heat: f64,
+    pub conductivity: f64,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -198,6 +221,65 @@ pub struct Thermal {
     pub h_edge: f64,
     pub h_face: f64,
     pub thickness: f64,
+    /// Thermal condition of the wall particles.
+    #[serde(default)]
+    pub walls: ThermalWalls,
+    /// Temperature of fixed walls (C).
+    #[serde(rename = "wall_T_C", default)]
+    pub wall_t_c: f64,
+    /// Which edges carry the edge losses h_edge.
+    #[serde(default)]
+    pub edges: LossEdges,
+    /// Initial temperature field.
+    #[serde(default)]
+    pub initial: InitialTemperature,
+    /// Temperature of the initial field (C): uniform value, Gaussian peak, or the x < interface_x side of a step.
+    #[serde(rename = "T_init_C", default)]
+    pub t_init_c: f64,
+    /// Centre of the Gaussian initial field (m).
+    #[serde(default)]
+    pub initial_centre: [f64; 2],
+    /// Radius s0 of the Gaussian initial field, T - T0 = (T_init - T0) exp(-r^2 / s0^2) (m).
+    #[serde(default = "default_radius")]
+    pub initial_radius: f64,
+}
+
+fn default_radius() -> f64 {
+    1.0e-3
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ThermalWalls {
+    /// No heat crosses the walls.
+    #[default]
+    Adiabatic,
+    /// Wall particles stay at thermal.wall_T_C and conduct with the workpiece (Dirichlet).
+    Fixed,
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum LossEdges {
+    #[default]
+    All,
+    /// Only the edge x = domain.length (box, fsw-plate).
+    #[serde(rename = "x_max")]
+    XMax,
+}
+
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum InitialTemperature {
+    /// T = T0 everywhere.
+    #[default]
+    Ambient,
+    /// T = T_init everywhere.
+    Uniform,
+    /// T = T0 + (T_init - T0) exp(-|x - initial_centre|^2 / initial_radius^2).
+    Gaussian,
+    /// T = T_init for x < domain.interface_x, T0 elsewhere.
+    Step,
 }
 
 /// A case the core cannot run, with the dotted key at fault.
@@ -260,6 +342,16 @@ impl Case {
             DomainKind::Channel => {
                 require(d.width >= 4.0 * p.dx, "domain.width", d.width, "allowed >= 4 dx (unit m)")?;
                 require(d.length >= 3.0 * p.dx * p.h_over_dx * self.particles.kernel.support_q(), "domain.length", d.length, "allowed >= 3 kernel supports (unit m)")?;
+            }
+            DomainKind::Box => {
+                require(d.length >= 4.0 * p.dx, "domain.length", d.length, "allowed >= 4 dx (unit m)")?;
+                require(d.width >= 4.0 * p.dx, "domain.width", d.width, "allowed >= 4 dx (unit m)")?;
+                if d.interface_x > 0.0 {
+                    let m2 = &self.material.second;
+                    require(m2.density > 0.0, "material.second.density", m2.density, "allowed > 0 (unit kg/m3)")?;
+                    require(m2.specific_heat > 0.0, "material.second.specific_heat", m2.specific_heat, "allowed > 0 (unit J/(kg K))")?;
+                    require(m2.conductivity >= 0.0, "material.second.conductivity", m2.conductivity, "allowed >= 0 (unit W/(m K))")?;
+                }
             }
             DomainKind::Annulus => {
                 require(d.outer_radius > t.radius + 4.0 * p.dx, "domain.outer_radius", d.outer_radius, "allowed > tool.radius + 4 dx (unit m)")?;

@@ -45,6 +45,13 @@ impl WallShape {
             WallShape::Circle { c, r } => norm(sub(p, c)) <= r,
         }
     }
+    /// Like [`WallShape::edge_length`] for the edge x = x1 of a rectangle only (0 for other shapes).
+    pub fn edge_length_x_max(&self, p: V2, dx: f64) -> f64 {
+        match *self {
+            WallShape::Rect { x1, .. } if x1 - p[0] < dx => dx,
+            _ => 0.0,
+        }
+    }
     /// Length of wall surface (m, per unit thickness) that a workpiece particle at `p` carries for
     /// the edge losses: dx for each straight edge it lies within dx of (first lattice layer), 0 for
     /// periodic slabs' open ends; for circles, particles within dx of the surface.

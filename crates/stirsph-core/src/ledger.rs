@@ -26,7 +26,11 @@ pub struct Ledger {
 /// Heat stored relative to the ambient temperature: sum m c_p (T - T0), plus a conducting tool.
 pub fn stored_heat(model: &Model, st: &State) -> f64 {
     let c = model.work_thermal.specific_heat;
-    let mut e: f64 = st.work.mass.iter().zip(&st.work.temp).map(|(m, t)| m * c * (t - model.t0)).sum();
+    let mut e: f64 = if model.second.is_some() {
+        (0..st.work.len()).map(|i| st.work.mass[i] * model.thermal_at(st.work.x0[i]).specific_heat * (st.work.temp[i] - model.t0)).sum()
+    } else {
+        st.work.mass.iter().zip(&st.work.temp).map(|(m, t)| m * c * (t - model.t0)).sum()
+    };
     if let Some(th) = model.tool_thermal {
         let rho0 = model.work_thermal.density;
         e += st.tool.mass.iter().zip(&st.tool.temp).map(|(m, t)| m / rho0 * th.density * th.specific_heat * (t - model.t0)).sum::<f64>();

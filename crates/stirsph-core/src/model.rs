@@ -2,7 +2,7 @@
 //! speed, equation of state, materials, boundaries and the reference scales of the flow.
 use serde::{Deserialize, Serialize};
 
-use crate::case::{BoundaryVelocity, Case, DomainKind, ToolThermal, CELSIUS_TO_KELVIN};
+use crate::case::{BoundaryVelocity, Case, DomainKind, InitialTemperature, LossEdges, ThermalWalls, ToolThermal, CELSIUS_TO_KELVIN};
 use crate::domain::WallShape;
 use crate::kernel::Kernel;
 use crate::material::{Thermal, ViscosityLaw};
@@ -62,9 +62,56 @@ pub struct Model {
     pub cfl_viscous: f64,
     pub cfl_thermal: f64,
     pub cfl_force: f64,
+    /// false: thermal-only run (particles fixed, only the energy equation integrated).
+    pub flow: bool,
+    /// Second material of a box: particles that start at x < interface_x carry it.
+    pub second: Option<(f64, Thermal)>,
+    /// Temperature (K) of fixed (Dirichlet) walls; None: adiabatic walls.
+    pub wall_temp: Option<f64>,
+    pub loss_edges: LossEdges,
+    pub initial: InitialField,
+}
+
+/// The initial temperature field (K).
+#[derive(Clone, Copy, Debug)]
+pub struct InitialField {
+    pub kind: InitialTemperature,
+    pub t_init: f64,
+    pub centre: V2,
+    pub radius: f64,
+    pub interface_x: f64,
+}
+
+impl InitialField {
+    pub fn at(&self, p: V2, t0: f64) -> f64 {
+        match self.kind {
+            InitialTemperature::Ambient => t0,
+            InitialTemperature::Uniform => self.t_init,
+            InitialTemperature::Gaussian => {
+                let r2 = (p[0] - self.centre[0]).powi(2) + (p[1] - self.centre[1]).powi(2);
+                t0 + (self.t_init - t0) * (-r2 / (self.radius * self.radius)).exp()
+            }
+            InitialTemperature::Step => {
+                if p[0] < self.interface_x {
+                    self.t_init
+                } else {
+                    t0
+                }
+            }
+        }
+    }
 }
 
 impl Model {
+    /// Thermal properties of the material a particle that started at `x0` is made of.
+    #[inline(always)]
+    pub fn thermal_at(&self, x0: V2) -> Thermal {
+        match self.second {
+            Some((xi, th)) if x0[0] < xi => th,
+            _ => self.work_thermal,
+        }
+    }
+
     pub fn from_case(case: &Case) -> Model {
         let dim = 2;
         let p = &case.particles;
@@ -103,6 +150,13 @@ impl Model {
                 t.angular_velocity.abs() * t.radius,
                 d.outer_radius - t.radius,
             ),
+            DomainKind::Box => (
+                Some(WallShape::Rect { x0: 0.0, x1: d.length, y0: 0.0, y1: d.width }),
+                None,
+                Periodicity::none(),
+                0.0,
+                d.length.min(d.width),
+            ),
         };
         let eps_guess = if l_ref > 0.0 { (u_ref0 / l_ref).max(1e-12) } else { 1.0 };
         let mu_ref = law.mu_upper_bound(t0, eps_guess);
@@ -117,7 +171,7 @@ impl Model {
         let eos = Eos { kind: case.solver.equation_of_state, c2: s * c_eff * c_eff, rho0 };
 
         let (bmin, bmax) = match d.kind {
-            DomainKind::FswPlate | DomainKind::Channel => ([0.0, 0.0], [d.length, d.width]),
+            DomainKind::FswPlate | DomainKind::Channel | DomainKind::Box => ([0.0, 0.0], [d.length, d.width]),
             DomainKind::Annulus => (
                 [t.x0 - d.outer_radius, t.y0 - d.outer_radius],
                 [t.x0 + d.outer_radius, t.y0 + d.outer_radius],
@@ -164,6 +218,25 @@ impl Model {
             cfl_viscous: case.solver.cfl_viscous,
             cfl_thermal: case.solver.cfl_thermal,
             cfl_force: case.solver.cfl_force,
+            flow: case.solver.flow,
+            second: if d.kind == DomainKind::Box && d.interface_x > 0.0 {
+                let m2 = &m.second;
+                Some((d.interface_x, Thermal { density: m2.density, specific_heat: m2.specific_heat, conductivity: m2.conductivity }))
+            } else {
+                None
+            },
+            wall_temp: match case.thermal.walls {
+                ThermalWalls::Adiabatic => None,
+                ThermalWalls::Fixed => Some(case.thermal.wall_t_c + CELSIUS_TO_KELVIN),
+            },
+            loss_edges: case.thermal.edges,
+            initial: InitialField {
+                kind: case.thermal.initial,
+                t_init: case.thermal.t_init_c + CELSIUS_TO_KELVIN,
+                centre: case.thermal.initial_centre,
+                radius: case.thermal.initial_radius,
+                interface_x: d.interface_x,
+            },
         }
     }
 

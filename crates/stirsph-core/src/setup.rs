@@ -18,7 +18,6 @@ pub struct InitialSets {
 pub fn build_sets(case: &Case, model: &Model) -> InitialSets {
     let d = &case.domain;
     let dx = model.dx;
-    let rho0 = model.work_thermal.density;
     let t0 = model.t0;
     let n_layers = layers_for_support(model.kernel.support_radius(), dx);
     let joint = d.joint_y;
@@ -28,13 +27,16 @@ pub fn build_sets(case: &Case, model: &Model) -> InitialSets {
     let mut tool = ParticleSet::default();
     let side = |p: V2| if p[1] > joint { 1 } else { 0 };
 
+    // Density from the material at the point; temperature from the initial field (walls: their
+    // fixed temperature, if any, set below).
     let add = |set: &mut ParticleSet, p: V2, area: f64, id: &mut u64| {
-        set.push(*id, p, rho0 * area, rho0, t0, side(p));
+        let rho = model.thermal_at(p).density;
+        set.push(*id, p, rho * area, rho, model.initial.at(p, t0), side(p));
         *id += 1;
     };
 
     match d.kind {
-        DomainKind::FswPlate | DomainKind::Channel => {
+        DomainKind::FswPlate | DomainKind::Channel | DomainKind::Box => {
             let nx = ((d.length / dx).round() as i64).max(1);
             let ny = ((d.width / dx).round() as i64).max(1);
             let (hx, hy) = (d.length / nx as f64, d.width / ny as f64);
@@ -47,7 +49,7 @@ pub fn build_sets(case: &Case, model: &Model) -> InitialSets {
                 }
             }
             let nl = n_layers as i64;
-            let (ir, jr) = if d.kind == DomainKind::FswPlate { (-nl..nx + nl, -nl..ny + nl) } else { (0..nx, -nl..ny + nl) };
+            let (ir, jr) = if d.kind != DomainKind::Channel { (-nl..nx + nl, -nl..ny + nl) } else { (0..nx, -nl..ny + nl) };
             for p in lattice_points([0.0, 0.0], hx, hy, ir, jr) {
                 let outside = p[0] < 0.0 || p[0] > d.length || p[1] < 0.0 || p[1] > d.width;
                 if outside {
@@ -83,6 +85,12 @@ pub fn build_sets(case: &Case, model: &Model) -> InitialSets {
             tool.x_body[k] = b;
             tool.v[k] = pin.motion.velocity_at(0.0, p);
         }
+    }
+    for k in 0..tool.len() {
+        tool.temp[k] = t0;
+    }
+    for k in 0..wall.len() {
+        wall.temp[k] = model.wall_temp.unwrap_or(t0);
     }
     InitialSets { work, tool, wall }
 }

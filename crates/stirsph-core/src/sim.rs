@@ -186,7 +186,7 @@ impl Simulation {
             if x[0] < lo[0] || x[0] > hi[0] || x[1] < lo[1] || x[1] > hi[1] {
                 return Some(format!("particle id {} escaped the domain to x = {:?} m (|v| = {:.3e} m/s); the binding time-step limit was {}", w.id[i], x, norm(w.v[i]), LIMITS[self.last_limit]));
             }
-            let ratio = w.rho[i] / rho0;
+            let ratio = if self.model.second.is_some() { w.rho[i] / self.model.thermal_at(w.x0[i]).density } else { w.rho[i] / rho0 };
             if !(0.5..=2.0).contains(&ratio) {
                 return Some(format!("particle id {} at x = {:?} m has rho/rho0 = {ratio:.3} (allowed 0.5..2): raise the sound speed (solver.density_variation) or lower the time step", w.id[i], x));
             }

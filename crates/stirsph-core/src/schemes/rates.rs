@@ -7,7 +7,7 @@
 //! system (it uses the scaled wave speed c_eff). Heat is never scaled.
 use rayon::prelude::*;
 
-use crate::case::BoundaryVelocity;
+use crate::case::{BoundaryVelocity, LossEdges};
 use crate::domain::WallShape;
 use crate::model::Model;
 use crate::neighbors::NeighborList;
@@ -83,6 +83,8 @@ struct Boundary<'a> {
     thermal: Option<crate::material::Thermal>,
     /// Loads on this boundary are the tool's.
     is_tool: bool,
+    /// Wall particles held at a fixed temperature that conduct with the workpiece.
+    fixed_temperature: bool,
 }
 
 #[derive(Clone, Copy)]
@@ -175,10 +177,11 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
             geometry: BoundaryGeometry::Pin { centre: pin.motion.centre(t), radius: pin.radius, velocity: pin.motion.velocity, omega: pin.motion.omega },
             thermal: model.tool_thermal,
             is_tool: true,
+            fixed_temperature: false,
         });
     }
     if let Some(shape) = model.walls {
-        boundaries.push(Boundary { set: wall, list: &nb.wl, geometry: BoundaryGeometry::Walls(shape), thermal: None, is_tool: false });
+        boundaries.push(Boundary { set: wall, list: &nb.wl, geometry: BoundaryGeometry::Walls(shape), thermal: None, is_tool: false, fixed_temperature: model.wall_temp.is_some() });
     }
 
     let w: &ParticleSet = work;
@@ -193,6 +196,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
             let m_a = w.mass[a];
             let mu_a = w.mu[a];
             let t_a = w.temp[a];
+            let th_a = model.thermal_at(w.x0[a]);
             let pr_a = eos.pressure(rho_a) / (rho_a * rho_a);
             let mut o = Out::default();
             let mut acc_phys = [0.0; 2];
@@ -212,7 +216,8 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                 let a_v = visc(w.mass[b], rho_a, rho_b, harmonic_mean(mu_a, w.mu[b]), v_ab, &p);
                 acc_phys = add(acc_phys, a_v);
                 o.heat += plastic_heating(beta, 0.5, a_v, v_ab);
-                cond += conduction(w.mass[b] / rho_b, rho_a, wt.conductivity, wt.conductivity, t_a, w.temp[b], p.x_ab, p.r2, eta2, p.grad);
+                let k_b = if model.second.is_some() { model.thermal_at(w.x0[b]).conductivity } else { th_a.conductivity };
+                cond += conduction(w.mass[b] / rho_b, rho_a, th_a.conductivity, k_b, t_a, w.temp[b], p.x_ab, p.r2, eta2, p.grad);
                 o.xsph = add(o.xsph, xsph(w.mass[b], rho_a, rho_b, va, w.v[b], p.w));
             }
 
@@ -253,11 +258,25 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                     if let Some(th) = bd.thermal {
                         cond += conduction(set.mass[b] / wt.density, rho_a, wt.conductivity, th.conductivity, t_a, set.temp[b], p.x_ab, p.r2, eta2, p.grad);
                     }
+                    if bd.fixed_temperature {
+                        // Dirichlet wall: the wall particle's temperature is extrapolated through
+                        // the wall surface as Morris et al. (1997) extrapolate the velocity,
+                        // T_b = T_w - (d_B / d_A) (T_a - T_w), so that a linear profile ends at
+                        // T_w on the surface; the heat it takes from a is a loss of the workpiece.
+                        let k_b = model.thermal_at(set.x0[b]).conductivity;
+                        let (d_a, d_b) = bd.geometry.distances(xa, xb);
+                        let t_w = set.temp[b];
+                        let t_b = t_a - morris_beta(d_a, d_b, d_min) * (t_a - t_w);
+                        o.loss -= conduction(set.mass[b] / rho_b, rho_a, th_a.conductivity, k_b, t_a, t_b, p.x_ab, p.r2, eta2, p.grad);
+                    }
                 }
             }
 
             if let Some(shape) = model.walls {
-                let len = shape.edge_length(xa, model.dx);
+                let len = match model.loss_edges {
+                    LossEdges::All => shape.edge_length(xa, model.dx),
+                    LossEdges::XMax => shape.edge_length_x_max(xa, model.dx),
+                };
                 if len > 0.0 && model.h_edge > 0.0 {
                     o.loss += edge_loss(model.h_edge, t_a, model.t0, len, m_a);
                 }
@@ -266,7 +285,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                 o.loss += face_loss(model.h_face, t_a, model.t0, model.thickness, rho_a);
             }
             o.acc = add(scale(add(acc_phys, model.body_force), 1.0 / s), acc_av);
-            o.dtemp = (cond + o.heat - o.loss) / wt.specific_heat;
+            o.dtemp = (cond + o.heat - o.loss) / th_a.specific_heat;
             o.xsph = scale(o.xsph, model.xsph);
             o
         })

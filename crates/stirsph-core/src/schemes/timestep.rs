@@ -1,5 +1,6 @@
 //! Time-step controller of the explicit scheme: the smallest of the acoustic, viscous, thermal
-//! and force limits, with the name of the one that binds.
+//! and force limits, with the name of the one that binds (the thermal one alone when
+//! `solver.flow = false`).
 //!
 //! dt_acoustic = C_a h / (c_eff + |v|max)
 //! dt_viscous  = C_v h^2 s rho0 / (g mu_max)   (s: inertia scaling; g the stiffness of the
@@ -26,6 +27,9 @@ pub fn stable_dt(model: &Model, work: &ParticleSet) -> (f64, usize) {
     }
     let th = model.work_thermal;
     let mut diff = th.conductivity / (th.density * th.specific_heat);
+    if let Some((_, t2)) = model.second {
+        diff = diff.max(t2.conductivity / (t2.density * t2.specific_heat));
+    }
     if let Some(t) = model.tool_thermal {
         diff = diff.max(t.conductivity / (t.density * t.specific_heat));
     }
@@ -35,6 +39,10 @@ pub fn stable_dt(model: &Model, work: &ParticleSet) -> (f64, usize) {
         if diff > 0.0 { model.cfl_thermal * h * h / diff } else { f64::INFINITY },
         if amax > 0.0 { model.cfl_force * (h / amax).sqrt() } else { f64::INFINITY },
     ];
+    if !model.flow {
+        // Thermal-only run: only the thermal limit applies.
+        return (dts[2], 2);
+    }
     let mut k = 0;
     for i in 1..4 {
         if dts[i] < dts[k] {

@@ -98,7 +98,13 @@ pub fn step(model: &Model, st: &mut State, dt: f64, prof: &mut Profile) -> Loads
     let nl = save(&st.wall);
 
     // Drift (eq 55, positions) and predictor.
-    {
+    if !model.flow {
+        // Thermal-only run (solver.flow = false): the particles stay where they are, at rest.
+        let w = &mut st.work;
+        for i in 0..w.len() {
+            w.temp[i] += dt * w.dtemp[i];
+        }
+    } else {
         let w = &mut st.work;
         for i in 0..w.len() {
             let disp = add(scale(add(w.v[i], w.v_xsph[i]), dt), scale(w.acc[i], 0.5 * dt * dt));
@@ -108,7 +114,7 @@ pub fn step(model: &Model, st: &mut State, dt: f64, prof: &mut Profile) -> Loads
             w.temp[i] += dt * w.dtemp[i];
         }
     }
-    if let Some(pin) = model.pin {
+    if let (Some(pin), true) = (model.pin, model.flow) {
         let t = &mut st.tool;
         for i in 0..t.len() {
             t.x[i] = pin.motion.place(t1, t.x_body[i]);
@@ -116,7 +122,7 @@ pub fn step(model: &Model, st: &mut State, dt: f64, prof: &mut Profile) -> Loads
         }
     }
     predict_boundary(&mut st.tool, dt, tool_thermal);
-    {
+    if model.flow {
         let l = &mut st.wall;
         for i in 0..l.len() {
             l.x[i] = model.periodic.wrap(add(l.x[i], scale(l.v[i], dt)));
@@ -134,7 +140,12 @@ pub fn step(model: &Model, st: &mut State, dt: f64, prof: &mut Profile) -> Loads
     prof.rates_s += lap();
 
     // Corrector (eq 55).
-    {
+    if !model.flow {
+        let w = &mut st.work;
+        for i in 0..w.len() {
+            w.temp[i] = nw.temp[i] + 0.5 * dt * (nw.dtemp[i] + w.dtemp[i]);
+        }
+    } else {
         let w = &mut st.work;
         for i in 0..w.len() {
             w.v[i] = add(nw.v[i], scale(add(nw.acc[i], w.acc[i]), 0.5 * dt));
