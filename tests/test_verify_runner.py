@@ -1,0 +1,34 @@
+"""`stirsph verify` end to end on the cheapest case (V5d, default resolution): the run folder,
+report.md, the figure, verify.json in its contracted form, the exit code, and docs generation."""
+import json
+
+import pytest
+
+pytest.importorskip("stirsph._core")
+from stirsph.cli import main  # noqa: E402
+from stirsph.verify import report  # noqa: E402
+
+
+def test_verify_writes_reports_and_json(tmp_path):
+    out = tmp_path / "verify"
+    code = main(["verify", "conduction-robin", "--out", str(out)])
+    result = json.loads((out / "verify.json").read_text())
+    assert set(result) == {"conduction-robin"}
+    for metric in result["conduction-robin"].values():
+        assert set(metric) == {"value", "bound", "passed"}
+    passed = all(m["passed"] for m in result["conduction-robin"].values())
+    assert code == (0 if passed else 4)
+    run = out / "conduction-robin"
+    for name in ("report.md", "compare.png", "timeseries.csv", "line_axis.csv", "summary.json"):
+        assert (run / name).is_file(), name
+    text = (run / "report.md").read_text()
+    assert "| `solver.flow` | False |" in text and "l2_t1" in text
+    docs = tmp_path / "docs"
+    page = report.write_docs(out, docs)
+    body = page.read_text()
+    assert "V5d" in body and "validation/conduction-robin.png" in body
+    assert (docs / "validation" / "conduction-robin.png").is_file()
+
+
+def test_verify_unknown_case_is_a_usage_error(tmp_path):
+    assert main(["verify", "no-such-case", "--out", str(tmp_path)]) == 2
