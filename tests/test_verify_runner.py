@@ -32,3 +32,14 @@ def test_verify_writes_reports_and_json(tmp_path):
 
 def test_verify_unknown_case_is_a_usage_error(tmp_path):
     assert main(["verify", "no-such-case", "--out", str(tmp_path)]) == 2
+
+
+def test_every_sampling_line_is_sampled():
+    """Two lines sampled at the same time both get their event (the schedule once bound every
+    line's events to the last line's index)."""
+    from stirsph.case import load_case
+    from stirsph.run import events
+    from stirsph.verify.base import CASES_DIR
+
+    case = load_case(CASES_DIR / "rosenthal.toml")
+    assert [e.lines for e in events(case) if e.lines] == [[0, 1]]

@@ -3,7 +3,7 @@
     stirsph run CASE.toml [--out DIR] [--set section.key=value ...] [--dry-run] [--quiet]
     stirsph resume RUN_DIR [--quiet]
     stirsph materials
-    stirsph verify [NAME ...] [--fine] [--out DIR] [--docs]
+    stirsph verify [NAME ...] [--fine] [--out DIR] [--no-run] [--docs]
 
 Exit codes: 0 done; 1 internal error (such as a core that is not built); 2 bad input or usage
 (the message on stderr, no traceback); 3 unstable or not converged (the diagnosis on stderr,
@@ -67,6 +67,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="also run finer resolutions and report the observed order in dx")
     ver.add_argument("--out", metavar="DIR", type=Path, default=Path("runs/verify"),
                      help="output folder (default: runs/verify)")
+    ver.add_argument("--no-run", dest="run", action="store_false",
+                     help="evaluate the runs already in the output folder instead of running")
     ver.add_argument("--docs", action="store_true",
                      help="then write docs/validation.md (and docs/validation/) from the reports")
     ver.set_defaults(func=cmd_verify)
@@ -132,7 +134,7 @@ def cmd_verify(args: argparse.Namespace) -> int:
     """``stirsph verify``: run the cases, write the reports; 0 only when every bound passed."""
     from .verify import report, runner
 
-    result = runner.verify(args.names or None, fine=args.fine, out=args.out)
+    result = runner.verify(args.names or None, fine=args.fine, out=args.out, run=args.run)
     if args.docs:
         path = report.write_docs(args.out)
         print(f"wrote {path}")

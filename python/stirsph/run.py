@@ -128,7 +128,8 @@ def events(case: dict, after: float | None = None) -> Iterator[Event]:
         iter([(end, "frame", -1), (end, "checkpoint", -1), (end, "end", -1)]),
     ]
     for i, line in enumerate(out["lines"]):
-        streams.append(((_round_time(t), "line", i) for t in line_times(line, end)))
+        # a list, not a generator: a generator would read i when consumed, i.e. the last line's
+        streams.append([(_round_time(t), "line", i) for t in line_times(line, end)])
     merged = heapq.merge(*streams)
     for t, group in itertools.groupby(merged, key=lambda item: item[0]):
         if after is not None and t <= after:

@@ -21,6 +21,23 @@ pub struct Case {
     pub tool: Tool,
     pub material: Material,
     pub thermal: Thermal,
+    /// A moving line heat source (verification V6); none when its power is 0.
+    #[serde(default)]
+    pub source: Source,
+}
+
+#[derive(Clone, Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Source {
+    /// Heat per unit thickness (W/m): q / d for a source q through a plate of thickness d.
+    pub power: f64,
+    /// Speed along +x (m/s).
+    pub speed: f64,
+    /// Position at t = 0 (m).
+    pub x0: f64,
+    pub y0: f64,
+    /// Gaussian radius r_s: heat per unit volume power / (pi r_s^2) exp(-r^2 / r_s^2) (m).
+    pub radius: f64,
 }
 
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
@@ -324,6 +341,9 @@ impl Case {
         require(m.density > 0.0, "material.density", m.density, "allowed > 0 (unit kg/m3)")?;
         require(m.specific_heat > 0.0, "material.specific_heat", m.specific_heat, "allowed > 0 (unit J/(kg K))")?;
         require(m.conductivity >= 0.0, "material.conductivity", m.conductivity, "allowed >= 0 (unit W/(m K))")?;
+        if self.source.power != 0.0 {
+            require(self.source.radius > 0.0, "source.radius", self.source.radius, "allowed > 0 (unit m)")?;
+        }
         let t = &self.tool;
         require(t.radius > 0.0, "tool.radius", t.radius, "allowed > 0 (unit m)")?;
         let d = &self.domain;

@@ -70,6 +70,8 @@ pub struct Model {
     pub wall_temp: Option<f64>,
     pub loss_edges: LossEdges,
     pub initial: InitialField,
+    /// Moving Gaussian line source (None when its power is 0).
+    pub source: Option<crate::case::Source>,
 }
 
 /// The initial temperature field (K).
@@ -103,6 +105,20 @@ impl InitialField {
 }
 
 impl Model {
+    /// Heat per unit volume (W/m3) of the moving source at point p and time t (0 without one).
+    #[inline(always)]
+    pub fn source_density(&self, p: V2, t: f64) -> f64 {
+        match &self.source {
+            Some(s) => {
+                let dx = p[0] - (s.x0 + s.speed * t);
+                let dy = p[1] - s.y0;
+                let r2s = s.radius * s.radius;
+                s.power / (std::f64::consts::PI * r2s) * (-(dx * dx + dy * dy) / r2s).exp()
+            }
+            None => 0.0,
+        }
+    }
+
     /// Thermal properties of the material a particle that started at `x0` is made of.
     #[inline(always)]
     pub fn thermal_at(&self, x0: V2) -> Thermal {
@@ -230,6 +246,7 @@ impl Model {
                 ThermalWalls::Fixed => Some(case.thermal.wall_t_c + CELSIUS_TO_KELVIN),
             },
             loss_edges: case.thermal.edges,
+            source: if case.source.power != 0.0 { Some(case.source.clone()) } else { None },
             initial: InitialField {
                 kind: case.thermal.initial,
                 t_init: case.thermal.t_init_c + CELSIUS_TO_KELVIN,

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
-from . import cases_annulus, cases_channel, cases_conduction, cases_energy
+from . import (cases_annulus, cases_channel, cases_conduction, cases_energy,
+               cases_rosenthal)
 from .base import VerifyCase
 
-CASES: list[VerifyCase] = [*cases_channel.CASES, *cases_annulus.CASES, *cases_conduction.CASES, *cases_energy.CASES]
+CASES: list[VerifyCase] = [*cases_channel.CASES, *cases_annulus.CASES, *cases_conduction.CASES,
+                           *cases_rosenthal.CASES, *cases_energy.CASES]
 
 
 def by_name(name: str) -> VerifyCase:

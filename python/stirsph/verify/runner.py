@@ -7,7 +7,7 @@ For each case, ``OUT/<case>/`` (default ``runs/verify/<case>/``) holds the norma
 ``{case: {metric: {"value": v, "bound": b, "passed": bool}}}``. With ``--fine`` each case is also
 run at dx / f for its refinement factors f into ``OUT/<case>/fine-<i>/``; its metrics enter
 verify.json as ``METRIC@dx=DX`` (passed only when under the bound *and* under the default-
-resolution value: fine runs must do better), and ``OUT/convergence.json`` holds the observed order
+resolution value, or negligible against the bound: fine runs must do better), and ``OUT/convergence.json`` holds the observed order
 log(e1 / e2) / log(dx1 / dx2) of every metric.
 """
 
@@ -22,6 +22,10 @@ from .base import Metric, Panel, VerifyCase
 from .registry import CASES, by_name
 
 VERIFY_JSON = "verify.json"
+#: A fine run "does better" when its error is below the default run's, or when both are
+#: negligible against the bound (below NEGLIGIBLE x bound: round-off and steady-state residuals,
+#: e.g. V1 at steady state, 3e-6 of V0, where refinement cannot improve anything).
+NEGLIGIBLE = 0.01
 CONVERGENCE_JSON = "convergence.json"
 
 #: Keys of the resolved case quoted in each report as "the settings the case used".
@@ -123,12 +127,25 @@ def observed_orders(fine: list[dict]) -> dict[str, float]:
     return out
 
 
-def run_one(vc: VerifyCase, out_dir: Path, overrides=(), progress=False) -> tuple[dict, dict, dict]:
-    """Runs the case (with extra overrides) into out_dir; returns (case, summary, metrics)."""
+def run_one(vc: VerifyCase, out_dir: Path, overrides=(), progress=False,
+            run: bool = True) -> tuple[dict, dict, dict]:
+    """Runs the case (with extra overrides) into out_dir; returns (case, summary, metrics).
+    ``run=False`` evaluates the outputs already in out_dir instead (``stirsph verify
+    --no-run``: reports refreshed without rerunning)."""
+    import json
+
     from ..run import run_case
 
     case = load_case(vc.case_file, list(vc.overrides) + list(overrides))
-    summary = run_case(case, out_dir, progress=progress, source=vc.case_file)
+    if run:
+        summary = run_case(case, out_dir, progress=progress, source=vc.case_file)
+    else:
+        try:
+            summary = json.loads((Path(out_dir) / "summary.json").read_text(encoding="utf-8"))
+        except FileNotFoundError:
+            from ..case import CaseError
+
+            raise CaseError(f"{out_dir}: no run to evaluate (run without --no-run)") from None
     if summary.get("status") != "done":
         metrics = {"run": Metric(math.inf, 0.0, f"the run ended {summary.get('status')}: "
                                  f"{summary.get('diagnosis', '')}")}
@@ -138,7 +155,8 @@ def run_one(vc: VerifyCase, out_dir: Path, overrides=(), progress=False) -> tupl
     return case, summary, metrics
 
 
-def verify(names=None, fine=False, out="runs/verify", progress=False, echo=print) -> dict:
+def verify(names=None, fine=False, out="runs/verify", progress=False, echo=print,
+           run: bool = True) -> dict:
     """Runs the named cases (all when None); returns the content of verify.json."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -149,7 +167,7 @@ def verify(names=None, fine=False, out="runs/verify", progress=False, echo=print
     for vc in chosen:
         echo(f"{vc.label} {vc.name}: running {vc.case_file.name}")
         run_dir = out / vc.name
-        case, summary, metrics = run_one(vc, run_dir, progress=progress)
+        case, summary, metrics = run_one(vc, run_dir, progress=progress, run=run)
         entry = {k: m.as_json() for k, m in metrics.items()}
         studies, orders = None, None
         if fine and summary.get("status") == "done":
@@ -158,11 +176,13 @@ def verify(names=None, fine=False, out="runs/verify", progress=False, echo=print
             for i, f in enumerate(vc.fine_factors, start=1):
                 dx = dx0 / f
                 echo(f"  fine run dx = {dx:.4g}")
-                _, s_f, m_f = run_one(vc, run_dir / f"fine-{i}", [f"particles.dx={dx!r}"])
+                _, s_f, m_f = run_one(vc, run_dir / f"fine-{i}", [f"particles.dx={dx!r}"],
+                                      run=run)
                 studies.append({"dx": dx, "metrics": m_f})
                 for k, m in m_f.items():
                     coarse = metrics.get(k)
-                    better = coarse is None or m.value <= coarse.value
+                    better = (coarse is None or m.value <= coarse.value
+                              or m.value < NEGLIGIBLE * m.bound)
                     entry[f"{k}@dx={dx:.4g}"] = {"value": float(m.value), "bound": float(m.bound),
                                                  "passed": bool(m.passed and better)}
             orders = observed_orders(studies)

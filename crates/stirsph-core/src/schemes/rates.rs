@@ -284,6 +284,10 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
             if model.h_face > 0.0 {
                 o.loss += face_loss(model.h_face, t_a, model.t0, model.thickness, rho_a);
             }
+            if model.source.is_some() {
+                // Moving line source (V6): counted as heat generated.
+                o.heat += model.source_density(xa, t) / rho_a;
+            }
             o.acc = add(scale(add(acc_phys, model.body_force), 1.0 / s), acc_av);
             o.dtemp = (cond + o.heat - o.loss) / th_a.specific_heat;
             o.xsph = scale(o.xsph, model.xsph);
