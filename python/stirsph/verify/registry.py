@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 from . import (cases_annulus, cases_channel, cases_conduction, cases_energy,
-               cases_rosenthal)
+               cases_power_law, cases_rosenthal)
 from .base import VerifyCase
 
-CASES: list[VerifyCase] = [*cases_channel.CASES, *cases_annulus.CASES, *cases_conduction.CASES,
+CASES: list[VerifyCase] = [*cases_channel.CASES, *cases_power_law.CASES, *cases_annulus.CASES,
+                            *cases_conduction.CASES,
                            *cases_rosenthal.CASES, *cases_energy.CASES]
 
 

@@ -1,0 +1,62 @@
+"""V3: steady plane Poiseuille flow of a power-law fluid (strain-rate dependent viscosity), with
+n = 0.5 (the case file) and n = 1.5 (the same file with K and the cap changed), against
+u(y) = n/(n+1) (G/K)^(1/n) (H^((n+1)/n) - |y - H|^((n+1)/n)).
+
+Metric: relative L2 error of u over the interior points of the ``profile`` line at the end time
+(2 s; the 1 s profile is drawn too, as the steady-state check); bound 2%.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import exact
+from .base import CASES_DIR, Curve, Metric, Panel, VerifyCase, read_line, rel_l2
+
+BOUND = 0.02
+H, G, UMAX = 5.0e-4, 0.2, 2.5e-5
+
+
+def overrides_for(n: float) -> tuple[str, ...]:
+    """K for u_max = 2.5e-5 m/s and the cap 1e3 x the wall viscosity."""
+    K = float(exact.power_law_K_for_umax(UMAX, H, G, n))
+    mu_wall = G * H / (G * H / K) ** (1.0 / n)
+    return (f"material.power_law.n={n!r}", f"material.power_law.K={K!r}",
+            f"material.power_law.mu_max={1e3 * mu_wall!r}")
+
+
+class PowerLaw(VerifyCase):
+    label, title = "V3", "Power-law Poiseuille"
+    order_metric = "l2"
+    fine_factors = (2.0,)
+
+    def __init__(self, n: float, name: str):
+        self.n, self.name = n, name
+        self.title = f"Power-law Poiseuille, n = {n:g}"
+        self.overrides = () if n == 0.5 else overrides_for(n)
+
+    @property
+    def case_file(self) -> Path:
+        return CASES_DIR / "power-law-poiseuille.toml"
+
+    def evaluate(self, run_dir: Path, case: dict):
+        p, d = case["material"]["power_law"], case["domain"]
+        G_ = d["body_force_x"] * case["material"]["density"]
+        H_ = 0.5 * d["width"]
+        line = read_line(run_dir, "profile")
+        t_end = max(line)
+        curves, metrics = [], {}
+        for t, cols in line.items():
+            y, u = cols["y_m"], cols["vx_m_s"]
+            inside = (y > 1e-12 * H_) & (y < 2 * H_ * (1 - 1e-12))
+            ue = exact.power_law_poiseuille(y - H_, H_, G_, p["K"], p["n"])
+            curves.append(Curve(f"t = {t:g} s", y * 1e3, u, ue))
+            if t == t_end:
+                metrics["l2"] = Metric(rel_l2(u[inside], ue[inside]), BOUND,
+                                       f"relative L2 error of u at t = {t:g} s (n = {p['n']:g})")
+        return metrics, [Panel(self.title, "y (mm)", "u (m/s)", curves)]
+
+
+CASES = [PowerLaw(0.5, "power-law-poiseuille"), PowerLaw(1.5, "power-law-poiseuille-n1.5")]
