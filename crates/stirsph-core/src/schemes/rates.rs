@@ -115,17 +115,39 @@ impl BoundaryGeometry {
 /// Updates mu (and the strain rate, for laws that need it) of the workpiece.
 pub fn update_viscosity(model: &Model, work: &mut ParticleSet, tool: &ParticleSet, wall: &ParticleSet, nb: &SetNeighbors) {
     if model.law.needs_strain_rate() {
+        // Boundary particles enter the gradient with the velocity the viscous term sees: with
+        // `boundary_velocity = "extrapolated"` the Morris extrapolation through the wall surface,
+        // so that the truncated support near a wall does not underestimate the strain rate (with
+        // the raw wall velocity it did, by ~20% within a support of the wall: V3).
+        let extrapolate = model.boundary_velocity == BoundaryVelocity::Extrapolated;
+        let d_min = 0.5 * model.dx;
+        let pin_geometry = model.pin.filter(|_| !tool.is_empty()).map(|pin| {
+            // the pin centre now: the mean of its particles (its rings are symmetric about it)
+            let n = tool.len() as f64;
+            let c = tool.x.iter().fold([0.0, 0.0], |s, x| add(s, *x));
+            BoundaryGeometry::Pin { centre: scale(c, 1.0 / n), radius: pin.radius, velocity: pin.motion.velocity, omega: pin.motion.omega }
+        });
+        let wall_geometry = model.walls.map(BoundaryGeometry::Walls);
         let rates: Vec<f64> = (0..work.len())
             .into_par_iter()
             .map(|a| {
                 let xa = work.x[a];
                 let va = work.v[a];
                 let mut l = [[0.0; 2]; 2];
-                let mut acc = |set: &ParticleSet, list: &NeighborList| {
+                let mut acc = |set: &ParticleSet, list: &NeighborList, geom: Option<BoundaryGeometry>| {
                     for &b in list.row(a) {
                         let b = b as usize;
-                        let p = pair(model, xa, set.x[b]);
-                        let g = velocity_gradient(set.mass[b] / set.rho[b], sub(set.v[b], va), p.grad);
+                        let xb = set.x[b];
+                        let p = pair(model, xa, xb);
+                        let v_ba = match geom {
+                            Some(g) if extrapolate => {
+                                let (d_a, d_b) = g.distances(xa, xb);
+                                let beta_m = morris_beta(d_a, d_b, d_min);
+                                scale(viscous_relative_velocity(beta_m, va, set.v[b], g.wall_velocity_at(xa, set.v[b])), -1.0)
+                            }
+                            _ => sub(set.v[b], va),
+                        };
+                        let g = velocity_gradient(set.mass[b] / set.rho[b], v_ba, p.grad);
                         for i in 0..2 {
                             for j in 0..2 {
                                 l[i][j] += g[i][j];
@@ -133,9 +155,9 @@ pub fn update_viscosity(model: &Model, work: &mut ParticleSet, tool: &ParticleSe
                         }
                     }
                 };
-                acc(work, &nb.ww);
-                acc(tool, &nb.wt);
-                acc(wall, &nb.wl);
+                acc(work, &nb.ww, None);
+                acc(tool, &nb.wt, pin_geometry);
+                acc(wall, &nb.wl, wall_geometry);
                 equivalent_strain_rate(l)
             })
             .collect();
