@@ -170,7 +170,7 @@ impl Model {
                 Some(WallShape::Rect { x0: 0.0, x1: d.length, y0: 0.0, y1: d.width }),
                 None,
                 Periodicity::none(),
-                0.0,
+                d.top_wall_velocity.abs(),
                 d.length.min(d.width),
             ),
         };

@@ -54,7 +54,7 @@ pub fn build_sets(case: &Case, model: &Model) -> InitialSets {
                 let outside = p[0] < 0.0 || p[0] > d.length || p[1] < 0.0 || p[1] > d.width;
                 if outside {
                     add(&mut wall, p, area, &mut next_id);
-                    if d.kind == DomainKind::Channel && p[1] > d.width {
+                    if matches!(d.kind, DomainKind::Channel | DomainKind::Box) && p[1] > d.width {
                         let k = wall.len() - 1;
                         wall.v[k] = [d.top_wall_velocity, 0.0];
                     }

@@ -19,6 +19,24 @@ from .base import Curve, Metric, Panel, VerifyCase, read_line, read_timeseries, 
 
 class TaylorCouette(VerifyCase):
     name, label, title = "taylor-couette", "V4", "Taylor-Couette"
+    notes = """Settings: those of V1-V3 (gauge equation of state, no XSPH, the default Morris viscous form
+with the extrapolated wall velocity, cubic spline, h = 1.3 dx); rho = 1000 kg/m3 (the steady
+state does not depend on it; Re = 3.8e-6), 30 particles across the gap on concentric rings.
+
+**The torque bound is missed, by design of the default viscous form.** u_theta is within 0.22%,
+but the torque is 0.509 of the exact one. The Morris form is a Laplacian operator: its pair force
+lies along v_ab, so the traction the tool particles exchange with the fluid is mu grad(v).n,
+without the mu grad(v)^T.n half of the stress. For Taylor-Couette flow the velocity
+A r + B / r is harmonic, so the profile is right whatever the split, but the wall traction of
+the Laplacian stress is mu (du/dr) instead of mu (du/dr - u/r): its torque is
+(R1^2 + R2^2) / (2 R2^2) = 0.531 of the exact one. Measured: 0.509 at dx = 0.25 mm, 0.518 at
+dx = 0.167 mm (the fine run), approaching 0.531. It is not the boundary extrapolation, the
+rings or the kernel: with `solver.viscous_form = "cleary"` (pair force along x_ab, exact
+angular momentum, the full stress) the same run gives u_theta within 0.32% and the torque at
+0.898 of the exact one, the lattice factor of Cleary's fourth-moment form (0.86-0.93 of the
+viscosity, docs/model.md). Neither form meets 2%: that needs a full-stress operator with a
+second-moment-accurate normalisation (e.g. the stress form sum m_b (tau_a/rho_a^2 +
+tau_b/rho_b^2) . grad W with a corrected gradient), not in this version."""
     order_metric = "u_theta_l2"
     fine_factors = (1.5,)
     u_bound, torque_bound = 0.01, 0.02

@@ -134,6 +134,9 @@ def interface_value(x, T, xi, dx, k1, k2):
 
 class Robin(_Conduction):
     name, label, title = "conduction-robin", "V5d", "Slab with a convective (Robin) edge"
+    notes = """The edge-loss model is first order: a particle within dx of the edge carries dx of it and
+loses h (T_a - T0) dx with its own temperature, half a spacing inside the edge. The error at
+t = 1 s halves with dx (0.56% at dx = 0.25 mm, 0.27% at 0.125 mm: observed order 1.0)."""
     line = "axis"
 
     def exact(self, x, y, t, case):

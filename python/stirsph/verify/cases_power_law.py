@@ -29,6 +29,25 @@ def overrides_for(n: float) -> tuple[str, ...]:
 
 class PowerLaw(VerifyCase):
     label, title = "V3", "Power-law Poiseuille"
+    notes = """Settings: those of V1 and V2 (gauge equation of state, no XSPH, Morris viscous form with the
+harmonic-mean viscosity and the extrapolated wall velocity) at 20 particles across; mu capped
+at 1e3 x its wall value, gamma_dot floored at 1e-9 1/s.
+
+n = 0.5 passes (1.3%) since the strain rate that sets mu sees the Morris-extrapolated wall
+velocity; before (raw wall velocity 0 in the velocity gradient) the truncated support next to the
+walls underestimated gamma_dot there, mu was 20% high within a support of the walls and the
+error was 10.3%.
+
+**n = 1.5 misses its bound: the run does not approach the steady profile.** The fluid starts at
+rest, where a shear-thickening law gives mu = K gamma_min^0.5, about 1e-7 Pa s: the start-up is
+almost inviscid. The model's reference viscosity for the sound speed is evaluated at the same
+zero strain rate, so the body-force velocity estimate is 0.19 m/s and c_eff = 1.9 m/s (80 times
+the flow speed it needs); the run is bound by that acoustic limit (470k steps to 4 s) and after
+2-4 s its velocity is noise of a few 1e-6 m/s about a near-zero mean instead of the 2.5e-5 m/s
+profile. Not diagnosed further in this version: the likely causes are the undamped start (no
+physical viscosity to damp the acoustic and particle noise while gamma_dot is small) and the
+reference-viscosity estimate; a start from the Newtonian profile, or a viscosity floor tied to
+the wall value, are the candidates to test."""
     order_metric = "l2"
     fine_factors = (2.0,)
 

@@ -17,6 +17,12 @@ from .base import Curve, Metric, Panel, VerifyCase, read_line, rel_l2
 
 class Rosenthal(VerifyCase):
     name, label, title = "rosenthal", "V6", "Moving line source (Rosenthal-Rykalin)"
+    notes = """Settings: thermal only (`solver.flow = false`), cubic spline, h = 1.3 dx, dx = 1 mm, the
+Gaussian source radius = dx (its difference from a point source is E1(r^2/r_s^2)/(4 pi k d),
+0.1% of the solution at r = 2 dx); face losses 2 h_s (T - T0)/d; adiabatic plate edges. The
+SPH runs slightly warm on the flanks of the cross line (y = 10-20 mm and 40-50 mm), likely
+the adiabatic edges at y = 0 and 60 mm reflecting the tail of the field (not checked with a
+wider plate)."""
     fine_factors = (1.5,)
     order_metric = "l2"
     bound = 0.03

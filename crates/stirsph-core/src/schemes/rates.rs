@@ -252,7 +252,11 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                     let rho_b = set.rho[b];
                     let v_b = set.v[b];
                     let v_ab = sub(va, v_b);
-                    o.drho += continuity(set.mass[b], v_ab, p.grad);
+                    // Walls that keep their place (all but a periodic channel's) take part in
+                    // continuity at rest: a box's lid lends its velocity to the viscous term only
+                    // (its tangential velocity would otherwise fake a divergence at its ends).
+                    let v_ab_c = if matches!(bd.geometry, BoundaryGeometry::Walls(_)) && model.periodic.x.is_none() { va } else { v_ab };
+                    o.drho += continuity(set.mass[b], v_ab_c, p.grad);
                     let pr_b = eos.pressure(rho_b) / (rho_b * rho_b);
                     let a_p = pressure_acc(set.mass[b], pr_a, pr_b, p.grad);
                     let pi = pi_ab(model.alpha_av, model.c_eff, h, v_ab, p.x_ab, p.r2, eta2, rho_a, rho_b);
@@ -331,8 +335,8 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
         loads.force = add(loads.force, o.force);
         loads.torque += o.torque;
     }
-    boundary_rates(model, tool, work, &nb.tw, &nb.tt, model.tool_thermal);
-    boundary_rates(model, wall, work, &nb.lw, &NeighborList::default(), None);
+    boundary_rates(model, tool, work, &nb.tw, &nb.tt, model.tool_thermal, false);
+    boundary_rates(model, wall, work, &nb.lw, &NeighborList::default(), None, model.periodic.x.is_none());
     loads
 }
 
@@ -341,7 +345,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
 /// temperature rate (conduction with the workpiece and within the tool). A tool particle's volume
 /// for conduction is its fixed area mass / rho0 (so heat leaving the workpiece enters the tool
 /// exactly).
-fn boundary_rates(model: &Model, set: &mut ParticleSet, work: &ParticleSet, list: &NeighborList, self_list: &NeighborList, thermal: Option<crate::material::Thermal>) {
+fn boundary_rates(model: &Model, set: &mut ParticleSet, work: &ParticleSet, list: &NeighborList, self_list: &NeighborList, thermal: Option<crate::material::Thermal>, at_rest: bool) {
     if set.is_empty() {
         return;
     }
@@ -352,7 +356,8 @@ fn boundary_rates(model: &Model, set: &mut ParticleSet, work: &ParticleSet, list
         .into_par_iter()
         .map(|b| {
             let xb = s.x[b];
-            let vb = s.v[b];
+            // a boundary that keeps its place is at rest for continuity (see `evaluate`)
+            let vb = if at_rest { [0.0, 0.0] } else { s.v[b] };
             let mut drho = 0.0;
             let mut cond = 0.0;
             for &a in list.row(b) {

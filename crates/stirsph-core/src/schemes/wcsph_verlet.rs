@@ -122,7 +122,9 @@ pub fn step(model: &Model, st: &mut State, dt: f64, prof: &mut Profile) -> Loads
         }
     }
     predict_boundary(&mut st.tool, dt, tool_thermal);
-    if model.flow {
+    if model.flow && model.periodic.x.is_some() {
+        // Walls translate with their velocity only in a periodic channel (the moving wall slides
+        // along itself); a box's lid keeps its place and only lends its velocity to the fluid.
         let l = &mut st.wall;
         for i in 0..l.len() {
             l.x[i] = model.periodic.wrap(add(l.x[i], scale(l.v[i], dt)));

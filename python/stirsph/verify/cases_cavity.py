@@ -1,0 +1,52 @@
+"""V7: lid-driven cavity at Re = 100 against Ghia, Ghia & Shin (1982).
+
+Metric: the largest deviation, in units of the lid speed, of u(x = 0.5, y) and v(x, y = 0.5)
+interpolated from the lines ``vertical`` and ``horizontal`` at the end time onto the interior
+points of the Ghia tables (the wall points are boundary values); bound 0.02. The same at the
+half time is reported as the steady-state check.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from . import exact
+from .base import Curve, Metric, Panel, VerifyCase, read_line
+
+BOUND = 0.02
+
+
+class Cavity(VerifyCase):
+    name, label, title = "cavity-re100", "V7", "Lid-driven cavity, Re = 100"
+    fine_factors = (2.0,)
+    order_metric = "max_dev"
+
+    def evaluate(self, run_dir: Path, case: dict):
+        U = case["domain"]["top_wall_velocity"]
+        u_tab, v_tab = exact.ghia_re100()
+        ver, hor = read_line(run_dir, "vertical"), read_line(run_dir, "horizontal")
+        metrics, panels = {}, []
+        t_end = max(ver)
+        for t in ver:
+            cv, ch = ver[t], hor[t]
+            ui = u_tab[1:-1]
+            vi = v_tab[1:-1]
+            du = np.abs(np.interp(ui[:, 0], cv["y_m"], cv["vx_m_s"]) / U - ui[:, 1])
+            dv = np.abs(np.interp(vi[:, 0], ch["x_m"], ch["vy_m_s"]) / U - vi[:, 1])
+            dev = float(max(du.max(), dv.max()))
+            key = "max_dev" if t == t_end else f"max_dev_t{t:g}"
+            metrics[key] = Metric(dev, BOUND, f"largest deviation from Ghia et al. at t = {t:g} s "
+                                  f"(u: {du.max():.4f}, v: {dv.max():.4f}, lid speed units)")
+        cv, ch = ver[t_end], hor[t_end]
+        panels.append(Panel("u(x = 0.5, y)", "y", "u / U",
+                            [Curve("Ghia", u_tab[:, 0], np.interp(u_tab[:, 0], cv["y_m"],
+                                                                  cv["vx_m_s"]) / U, u_tab[:, 1])]))
+        panels.append(Panel("v(x, y = 0.5)", "x", "v / U",
+                            [Curve("Ghia", v_tab[:, 0], np.interp(v_tab[:, 0], ch["x_m"],
+                                                                  ch["vy_m_s"]) / U, v_tab[:, 1])]))
+        return metrics, panels
+
+
+CASES = [Cavity()]
