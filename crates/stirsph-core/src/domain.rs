@@ -102,6 +102,15 @@ mod tests {
     }
 
     #[test]
+    fn x_max_edge_only() {
+        let r = WallShape::Rect { x0: 0.0, x1: 5.0, y0: 0.0, y1: 2.0 };
+        assert_eq!(r.edge_length_x_max([4.75, 0.25], 0.5), 0.5); // the corner counts x = x1 only
+        assert_eq!(r.edge_length_x_max([0.25, 1.0], 0.5), 0.0);
+        let c = WallShape::Circle { c: [0.0, 0.0], r: 1.0 };
+        assert_eq!(c.edge_length_x_max([0.99, 0.0], 0.5), 0.0);
+    }
+
+    #[test]
     fn circle_distances() {
         let c = WallShape::Circle { c: [1.0, 1.0], r: 2.0 };
         assert!((c.inner_distance([1.5, 1.0]) - 1.5).abs() < 1e-12);

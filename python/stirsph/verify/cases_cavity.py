@@ -20,7 +20,7 @@ BOUND = 0.02
 
 class Cavity(VerifyCase):
     name, label, title = "cavity-re100", "V7", "Lid-driven cavity, Re = 100"
-    fine_factors = (2.0,)
+    fine_factors = (1.5,)
     order_metric = "max_dev"
 
     def evaluate(self, run_dir: Path, case: dict):
