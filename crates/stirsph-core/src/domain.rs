@@ -45,6 +45,13 @@ impl WallShape {
             WallShape::Circle { c, r } => norm(sub(p, c)) <= r,
         }
     }
+    /// Like [`WallShape::edge_length`] for the edge x = x1 of a rectangle only (0 for other shapes).
+    pub fn edge_length_x_max(&self, p: V2, dx: f64) -> f64 {
+        match *self {
+            WallShape::Rect { x1, .. } if x1 - p[0] < dx => dx,
+            _ => 0.0,
+        }
+    }
     /// Length of wall surface (m, per unit thickness) that a workpiece particle at `p` carries for
     /// the edge losses: dx for each straight edge it lies within dx of (first lattice layer), 0 for
     /// periodic slabs' open ends; for circles, particles within dx of the surface.
@@ -92,6 +99,15 @@ mod tests {
         assert!(r.contains([5.0, 2.0]) && !r.contains([5.1, 1.0]));
         assert_eq!(r.edge_length([0.25, 0.25], 0.5), 1.0); // corner particle: two edges
         assert_eq!(r.edge_length([2.0, 1.0], 0.5), 0.0);
+    }
+
+    #[test]
+    fn x_max_edge_only() {
+        let r = WallShape::Rect { x0: 0.0, x1: 5.0, y0: 0.0, y1: 2.0 };
+        assert_eq!(r.edge_length_x_max([4.75, 0.25], 0.5), 0.5); // the corner counts x = x1 only
+        assert_eq!(r.edge_length_x_max([0.25, 1.0], 0.5), 0.0);
+        let c = WallShape::Circle { c: [0.0, 0.0], r: 1.0 };
+        assert_eq!(c.edge_length_x_max([0.99, 0.0], 0.5), 0.0);
     }
 
     #[test]

@@ -7,7 +7,7 @@
 //! system (it uses the scaled wave speed c_eff). Heat is never scaled.
 use rayon::prelude::*;
 
-use crate::case::BoundaryVelocity;
+use crate::case::{BoundaryVelocity, LossEdges};
 use crate::domain::WallShape;
 use crate::model::Model;
 use crate::neighbors::NeighborList;
@@ -83,6 +83,8 @@ struct Boundary<'a> {
     thermal: Option<crate::material::Thermal>,
     /// Loads on this boundary are the tool's.
     is_tool: bool,
+    /// Wall particles held at a fixed temperature that conduct with the workpiece.
+    fixed_temperature: bool,
 }
 
 #[derive(Clone, Copy)]
@@ -113,17 +115,39 @@ impl BoundaryGeometry {
 /// Updates mu (and the strain rate, for laws that need it) of the workpiece.
 pub fn update_viscosity(model: &Model, work: &mut ParticleSet, tool: &ParticleSet, wall: &ParticleSet, nb: &SetNeighbors) {
     if model.law.needs_strain_rate() {
+        // Boundary particles enter the gradient with the velocity the viscous term sees: with
+        // `boundary_velocity = "extrapolated"` the Morris extrapolation through the wall surface,
+        // so that the truncated support near a wall does not underestimate the strain rate (with
+        // the raw wall velocity it did, by ~20% within a support of the wall: V3).
+        let extrapolate = model.boundary_velocity == BoundaryVelocity::Extrapolated;
+        let d_min = 0.5 * model.dx;
+        let pin_geometry = model.pin.filter(|_| !tool.is_empty()).map(|pin| {
+            // the pin centre now: the mean of its particles (its rings are symmetric about it)
+            let n = tool.len() as f64;
+            let c = tool.x.iter().fold([0.0, 0.0], |s, x| add(s, *x));
+            BoundaryGeometry::Pin { centre: scale(c, 1.0 / n), radius: pin.radius, velocity: pin.motion.velocity, omega: pin.motion.omega }
+        });
+        let wall_geometry = model.walls.map(BoundaryGeometry::Walls);
         let rates: Vec<f64> = (0..work.len())
             .into_par_iter()
             .map(|a| {
                 let xa = work.x[a];
                 let va = work.v[a];
                 let mut l = [[0.0; 2]; 2];
-                let mut acc = |set: &ParticleSet, list: &NeighborList| {
+                let mut acc = |set: &ParticleSet, list: &NeighborList, geom: Option<BoundaryGeometry>| {
                     for &b in list.row(a) {
                         let b = b as usize;
-                        let p = pair(model, xa, set.x[b]);
-                        let g = velocity_gradient(set.mass[b] / set.rho[b], sub(set.v[b], va), p.grad);
+                        let xb = set.x[b];
+                        let p = pair(model, xa, xb);
+                        let v_ba = match geom {
+                            Some(g) if extrapolate => {
+                                let (d_a, d_b) = g.distances(xa, xb);
+                                let beta_m = morris_beta(d_a, d_b, d_min);
+                                scale(viscous_relative_velocity(beta_m, va, set.v[b], g.wall_velocity_at(xa, set.v[b])), -1.0)
+                            }
+                            _ => sub(set.v[b], va),
+                        };
+                        let g = velocity_gradient(set.mass[b] / set.rho[b], v_ba, p.grad);
                         for i in 0..2 {
                             for j in 0..2 {
                                 l[i][j] += g[i][j];
@@ -131,9 +155,9 @@ pub fn update_viscosity(model: &Model, work: &mut ParticleSet, tool: &ParticleSe
                         }
                     }
                 };
-                acc(work, &nb.ww);
-                acc(tool, &nb.wt);
-                acc(wall, &nb.wl);
+                acc(work, &nb.ww, None);
+                acc(tool, &nb.wt, pin_geometry);
+                acc(wall, &nb.wl, wall_geometry);
                 equivalent_strain_rate(l)
             })
             .collect();
@@ -175,10 +199,11 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
             geometry: BoundaryGeometry::Pin { centre: pin.motion.centre(t), radius: pin.radius, velocity: pin.motion.velocity, omega: pin.motion.omega },
             thermal: model.tool_thermal,
             is_tool: true,
+            fixed_temperature: false,
         });
     }
     if let Some(shape) = model.walls {
-        boundaries.push(Boundary { set: wall, list: &nb.wl, geometry: BoundaryGeometry::Walls(shape), thermal: None, is_tool: false });
+        boundaries.push(Boundary { set: wall, list: &nb.wl, geometry: BoundaryGeometry::Walls(shape), thermal: None, is_tool: false, fixed_temperature: model.wall_temp.is_some() });
     }
 
     let w: &ParticleSet = work;
@@ -193,6 +218,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
             let m_a = w.mass[a];
             let mu_a = w.mu[a];
             let t_a = w.temp[a];
+            let th_a = model.thermal_at(w.x0[a]);
             let pr_a = eos.pressure(rho_a) / (rho_a * rho_a);
             let mut o = Out::default();
             let mut acc_phys = [0.0; 2];
@@ -212,7 +238,8 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                 let a_v = visc(w.mass[b], rho_a, rho_b, harmonic_mean(mu_a, w.mu[b]), v_ab, &p);
                 acc_phys = add(acc_phys, a_v);
                 o.heat += plastic_heating(beta, 0.5, a_v, v_ab);
-                cond += conduction(w.mass[b] / rho_b, rho_a, wt.conductivity, wt.conductivity, t_a, w.temp[b], p.x_ab, p.r2, eta2, p.grad);
+                let k_b = if model.second.is_some() { model.thermal_at(w.x0[b]).conductivity } else { th_a.conductivity };
+                cond += conduction(w.mass[b] / rho_b, rho_a, th_a.conductivity, k_b, t_a, w.temp[b], p.x_ab, p.r2, eta2, p.grad);
                 o.xsph = add(o.xsph, xsph(w.mass[b], rho_a, rho_b, va, w.v[b], p.w));
             }
 
@@ -225,7 +252,11 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                     let rho_b = set.rho[b];
                     let v_b = set.v[b];
                     let v_ab = sub(va, v_b);
-                    o.drho += continuity(set.mass[b], v_ab, p.grad);
+                    // Walls that keep their place (all but a periodic channel's) take part in
+                    // continuity at rest: a box's lid lends its velocity to the viscous term only
+                    // (its tangential velocity would otherwise fake a divergence at its ends).
+                    let v_ab_c = if matches!(bd.geometry, BoundaryGeometry::Walls(_)) && model.periodic.x.is_none() { va } else { v_ab };
+                    o.drho += continuity(set.mass[b], v_ab_c, p.grad);
                     let pr_b = eos.pressure(rho_b) / (rho_b * rho_b);
                     let a_p = pressure_acc(set.mass[b], pr_a, pr_b, p.grad);
                     let pi = pi_ab(model.alpha_av, model.c_eff, h, v_ab, p.x_ab, p.r2, eta2, rho_a, rho_b);
@@ -253,11 +284,25 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                     if let Some(th) = bd.thermal {
                         cond += conduction(set.mass[b] / wt.density, rho_a, wt.conductivity, th.conductivity, t_a, set.temp[b], p.x_ab, p.r2, eta2, p.grad);
                     }
+                    if bd.fixed_temperature {
+                        // Dirichlet wall: the wall particle's temperature is extrapolated through
+                        // the wall surface as Morris et al. (1997) extrapolate the velocity,
+                        // T_b = T_w - (d_B / d_A) (T_a - T_w), so that a linear profile ends at
+                        // T_w on the surface; the heat it takes from a is a loss of the workpiece.
+                        let k_b = model.thermal_at(set.x0[b]).conductivity;
+                        let (d_a, d_b) = bd.geometry.distances(xa, xb);
+                        let t_w = set.temp[b];
+                        let t_b = t_a - morris_beta(d_a, d_b, d_min) * (t_a - t_w);
+                        o.loss -= conduction(set.mass[b] / rho_b, rho_a, th_a.conductivity, k_b, t_a, t_b, p.x_ab, p.r2, eta2, p.grad);
+                    }
                 }
             }
 
             if let Some(shape) = model.walls {
-                let len = shape.edge_length(xa, model.dx);
+                let len = match model.loss_edges {
+                    LossEdges::All => shape.edge_length(xa, model.dx),
+                    LossEdges::XMax => shape.edge_length_x_max(xa, model.dx),
+                };
                 if len > 0.0 && model.h_edge > 0.0 {
                     o.loss += edge_loss(model.h_edge, t_a, model.t0, len, m_a);
                 }
@@ -265,8 +310,12 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
             if model.h_face > 0.0 {
                 o.loss += face_loss(model.h_face, t_a, model.t0, model.thickness, rho_a);
             }
+            if model.source.is_some() {
+                // Moving line source (V6): counted as heat generated.
+                o.heat += model.source_density(xa, t) / rho_a;
+            }
             o.acc = add(scale(add(acc_phys, model.body_force), 1.0 / s), acc_av);
-            o.dtemp = (cond + o.heat - o.loss) / wt.specific_heat;
+            o.dtemp = (cond + o.heat - o.loss) / th_a.specific_heat;
             o.xsph = scale(o.xsph, model.xsph);
             o
         })
@@ -286,8 +335,8 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
         loads.force = add(loads.force, o.force);
         loads.torque += o.torque;
     }
-    boundary_rates(model, tool, work, &nb.tw, &nb.tt, model.tool_thermal);
-    boundary_rates(model, wall, work, &nb.lw, &NeighborList::default(), None);
+    boundary_rates(model, tool, work, &nb.tw, &nb.tt, model.tool_thermal, false);
+    boundary_rates(model, wall, work, &nb.lw, &NeighborList::default(), None, model.periodic.x.is_none());
     loads
 }
 
@@ -296,7 +345,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
 /// temperature rate (conduction with the workpiece and within the tool). A tool particle's volume
 /// for conduction is its fixed area mass / rho0 (so heat leaving the workpiece enters the tool
 /// exactly).
-fn boundary_rates(model: &Model, set: &mut ParticleSet, work: &ParticleSet, list: &NeighborList, self_list: &NeighborList, thermal: Option<crate::material::Thermal>) {
+fn boundary_rates(model: &Model, set: &mut ParticleSet, work: &ParticleSet, list: &NeighborList, self_list: &NeighborList, thermal: Option<crate::material::Thermal>, at_rest: bool) {
     if set.is_empty() {
         return;
     }
@@ -307,7 +356,8 @@ fn boundary_rates(model: &Model, set: &mut ParticleSet, work: &ParticleSet, list
         .into_par_iter()
         .map(|b| {
             let xb = s.x[b];
-            let vb = s.v[b];
+            // a boundary that keeps its place is at rest for continuity (see `evaluate`)
+            let vb = if at_rest { [0.0, 0.0] } else { s.v[b] };
             let mut drho = 0.0;
             let mut cond = 0.0;
             for &a in list.row(b) {
