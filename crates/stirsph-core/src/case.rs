@@ -77,6 +77,30 @@ pub struct Solver {
     pub cfl_force: f64,
     pub warn_reynolds: f64,
     pub warn_mach: f64,
+    pub quasi_static: QuasiStatic,
+}
+
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum ViscousOperator {
+    /// Morris's Laplacian form div(mu grad v) with the harmonic-mean mu (drops grad(mu).(grad v)^T).
+    Laplacian,
+    /// The Laplacian form plus grad(mu).(grad v)^T: div(mu (grad v + grad v^T)) for div v = 0.
+    FullStress,
+}
+
+/// Parameters of the `quasi-static` scheme (`schemes/quasi_static`).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct QuasiStatic {
+    pub refresh_every: u64,
+    pub picard_tol: f64,
+    pub picard_max: u64,
+    pub advection_cfl: f64,
+    pub shifting: f64,
+    pub viscous_operator: ViscousOperator,
+    pub pressure_stabilisation: f64,
+    pub reuse_factorisation: bool,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -135,6 +159,7 @@ pub enum ViscosityLawKind {
     LinearTemperature,
     SheppardWright,
     PowerLaw,
+    RadialPower,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -152,6 +177,16 @@ pub struct Material {
     pub linear_temperature: LinearTemperatureParams,
     pub sheppard_wright: SheppardWrightParams,
     pub power_law: PowerLawParams,
+    pub radial_power: RadialPowerParams,
+}
+
+/// mu = mu1 (r / r1)^exponent, r the distance from the pin centre at t = 0 (verification V4b).
+#[derive(Clone, Debug, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RadialPowerParams {
+    pub mu1: f64,
+    pub r1: f64,
+    pub exponent: f64,
 }
 
 #[derive(Clone, Debug, Deserialize, Serialize)]
@@ -235,6 +270,13 @@ impl Case {
         require(s.end_time > 0.0, "solver.end_time", s.end_time, "allowed > 0 (unit s)")?;
         require(s.inertia_scaling >= 1.0, "solver.inertia_scaling", s.inertia_scaling, "allowed >= 1 (unit -)")?;
         require(s.xsph >= 0.0 && s.xsph <= 1.0, "solver.xsph", s.xsph, "allowed in [0, 1] (unit -)")?;
+        let q = &s.quasi_static;
+        require(q.refresh_every >= 1, "solver.quasi_static.refresh_every", q.refresh_every as f64, "allowed integer >= 1 (unit -)")?;
+        require(q.picard_max >= 1, "solver.quasi_static.picard_max", q.picard_max as f64, "allowed integer >= 1 (unit -)")?;
+        require(q.picard_tol > 0.0, "solver.quasi_static.picard_tol", q.picard_tol, "allowed > 0 (unit -)")?;
+        require(q.advection_cfl > 0.0 && q.advection_cfl <= 1.0, "solver.quasi_static.advection_cfl", q.advection_cfl, "allowed in (0, 1] (unit -)")?;
+        require(q.shifting >= 0.0, "solver.quasi_static.shifting", q.shifting, "allowed >= 0 (unit -)")?;
+        require(q.pressure_stabilisation > 0.0, "solver.quasi_static.pressure_stabilisation", q.pressure_stabilisation, "allowed > 0 (unit -)")?;
         let p = &self.particles;
         require(p.dx > 0.0, "particles.dx", p.dx, "allowed > 0 (unit m)")?;
         require((1.0..=2.5).contains(&p.h_over_dx), "particles.h_over_dx", p.h_over_dx, "allowed in [1, 2.5] (unit -)")?;

@@ -73,7 +73,10 @@ impl Model {
         let kernel = Kernel::new(p.kernel, dim, h);
         let m = &case.material;
         let t0 = case.thermal.t0_c + CELSIUS_TO_KELVIN;
-        let law = ViscosityLaw::from_case(m);
+        let mut law = ViscosityLaw::from_case(m);
+        if let ViscosityLaw::RadialPower(l) = &mut law {
+            l.centre = [case.tool.x0, case.tool.y0];
+        }
         let d = &case.domain;
         let t = &case.tool;
         let rho0 = m.density;

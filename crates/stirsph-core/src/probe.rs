@@ -19,6 +19,7 @@ pub fn sample(sim: &Simulation, points: &[V2]) -> Vec<[f64; 5]> {
     let w = &sim.state.work;
     let k = sim.model.kernel;
     let per = sim.model.periodic;
+    let qs = sim.qs.is_some();
     if w.is_empty() {
         return vec![[f64::NAN; 5]; points.len()];
     }
@@ -39,7 +40,7 @@ pub fn sample(sim: &Simulation, points: &[V2]) -> Vec<[f64; 5]> {
                 if r2 < radius2 {
                     let vw = w.mass[b] / w.rho[b] * k.w(r2.sqrt());
                     let basis = [1.0, d[0], d[1]];
-                    let vals = [w.temp[b] - CELSIUS_TO_KELVIN, w.v[b][0], w.v[b][1], sim.model.eos.gauge(w.rho[b]), w.mu[b]];
+                    let vals = [w.temp[b] - CELSIUS_TO_KELVIN, w.v[b][0], w.v[b][1], if qs { w.p[b] } else { sim.model.eos.gauge(w.rho[b]) }, w.mu[b]];
                     for i in 0..3 {
                         for j in 0..3 {
                             m[i][j] += vw * basis[i] * basis[j];

@@ -7,6 +7,7 @@ use crate::model::Model;
 use crate::particles::ParticleSet;
 use crate::schemes::rates::Loads;
 use crate::schemes::timestep::{stable_dt, LIMITS};
+use crate::schemes::quasi_static::{self, QsCache, QsStats};
 use crate::schemes::wcsph_verlet;
 use crate::setup::build_sets;
 use crate::vec2::{norm, V2};
@@ -24,11 +25,14 @@ pub struct State {
 /// Step statistics for the summary.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Stats {
-    pub limit_counts: [u64; 4],
+    pub limit_counts: [u64; 5],
     pub dts: Vec<f32>,
     pub t_max: f64,
     pub mu_min: f64,
     pub warnings: Vec<String>,
+    /// Counters of the quasi-static scheme (solves, Picard iterations, factorisations).
+    #[serde(default)]
+    pub quasi_static: Option<QsStats>,
 }
 
 /// Why a run stopped early.
@@ -59,27 +63,29 @@ pub struct Simulation {
     pub loads: Loads,
     pub last_dt: f64,
     pub last_limit: usize,
+    /// Scheme cache of `quasi-static` (None for `wcsph-verlet`).
+    pub qs: Option<QsCache>,
 }
 
 impl Simulation {
     pub fn new(case: Case) -> Result<Simulation, RunError> {
         case.validate()?;
-        if case.solver.scheme == SchemeKind::QuasiStatic {
-            return Err(CaseError {
-                key: "solver.scheme".into(),
-                value: "\"quasi-static\"".into(),
-                message: "the quasi-static scheme is not in this version; allowed: \"wcsph-verlet\"".into(),
-            }
-            .into());
-        }
         let model = Model::from_case(&case);
         let sets = build_sets(&case, &model);
         let mut state = State { time: 0.0, steps: 0, work: sets.work, tool: sets.tool, wall: sets.wall };
-        let loads = wcsph_verlet::initialise(&model, &mut state);
+        let (loads, qs) = if case.solver.scheme == SchemeKind::QuasiStatic {
+            let mut cache = QsCache::default();
+            let l = quasi_static::initialise(&model, &case.solver.quasi_static, &mut state, &mut cache)
+                .map_err(|d| RunError::Unstable { time: 0.0, step: 0, diagnosis: d })?;
+            (l, Some(cache))
+        } else {
+            (wcsph_verlet::initialise(&model, &mut state), None)
+        };
         let ledger = Ledger::new(&model, &state);
         let mu_min = state.work.mu.iter().cloned().fold(f64::INFINITY, f64::min);
         let stats = Stats { t_max: max_temp(&state.work), mu_min, ..Default::default() };
-        let mut sim = Simulation { case, model, state, ledger, stats, loads, last_dt: 0.0, last_limit: 0 };
+        let mut sim = Simulation { case, model, state, ledger, stats, loads, last_dt: 0.0, last_limit: 0, qs };
+        sim.sync_qs_stats();
         sim.check_regime();
         Ok(sim)
     }
@@ -95,11 +101,31 @@ impl Simulation {
     pub fn restore(c: Checkpoint) -> Result<Simulation, RunError> {
         c.case.validate()?;
         let model = Model::from_case(&c.case);
-        Ok(Simulation { case: c.case, model, state: c.state, ledger: c.ledger, stats: c.stats, loads: c.loads, last_dt: 0.0, last_limit: 0 })
+        let mut state = c.state;
+        let qs = if c.case.solver.scheme == SchemeKind::QuasiStatic {
+            let mut cache = QsCache { stats: c.stats.quasi_static.clone().unwrap_or_default(), ..Default::default() };
+            quasi_static::initialise(&model, &c.case.solver.quasi_static, &mut state, &mut cache)
+                .map_err(|d| RunError::Unstable { time: state.time, step: state.steps, diagnosis: d })?;
+            Some(cache)
+        } else {
+            None
+        };
+        Ok(Simulation { case: c.case, model, state, ledger: c.ledger, stats: c.stats, loads: c.loads, last_dt: 0.0, last_limit: 0, qs })
     }
 
     /// The ordered stages of one step, for `--dry-run`.
     pub fn stages(&self) -> Vec<String> {
+        if self.qs.is_some() {
+            let q = &self.case.solver.quasi_static;
+            return vec![
+                format!("every {} steps: neighbour search, Picard loop on mu(T, eps_eq) around the sparse Stokes solve (faer LU, reused as preconditioner), pressure gauge, loads, heating", q.refresh_every),
+                "time step: advection_cfl h / |v|max".into(),
+                "heat: sub-cycled conduction + plastic heating beta 2 mu D:D + losses".into(),
+                "advection: midpoint rule in the solved field carried with the pin; particle shifting".into(),
+                "move tool particles by the motion program (eq 54); translate walls".into(),
+                "energy ledger, loads on the tool, stability checks".into(),
+            ];
+        }
         let mut s = vec![
             "reorder workpiece in cell order (every 25 steps)".to_string(),
             "time step: min(acoustic, viscous, thermal, force)".into(),
@@ -130,18 +156,32 @@ impl Simulation {
             if self.state.steps >= self.case.solver.max_steps {
                 return self.fail(snapshot, format!("solver.max_steps = {} reached before t = {t_target} s", self.case.solver.max_steps));
             }
-            let (mut dt, limit) = stable_dt(&self.model, &self.state.work);
+            let (mut dt, limit) = match &self.qs {
+                Some(cache) => (quasi_static::time_step(&self.model, &self.case.solver.quasi_static, cache), 4),
+                None => stable_dt(&self.model, &self.state.work),
+            };
+            let remaining = t_target - self.state.time;
+            if dt.is_infinite() && self.qs.is_some() {
+                dt = remaining;
+            }
             if !(dt.is_finite() && dt > 0.0) {
                 return self.fail(snapshot, format!("time step {dt} s from the {} limit", LIMITS[limit]));
             }
-            let remaining = t_target - self.state.time;
             if dt >= remaining {
                 dt = remaining;
             } else if dt > 0.5 * remaining {
                 dt = 0.5 * remaining; // two balanced steps instead of a tiny last one
             }
             let before = self.loads;
-            let after = wcsph_verlet::step(&self.model, &mut self.state, dt);
+            let after = match self.qs.as_mut() {
+                Some(cache) => match quasi_static::step(&self.model, &self.case.solver.quasi_static, &mut self.state, cache, dt) {
+                    Ok(l) => l,
+                    Err(d) => return self.fail(snapshot, format!("velocity solve failed: {d}")),
+                },
+                None => wcsph_verlet::step(&self.model, &mut self.state, dt),
+            };
+            // The quasi-static step applies its heat and loss rates as constants over the step.
+            let before = if self.qs.is_some() { after } else { before };
             if let Some(diag) = self.diagnose() {
                 return self.fail(snapshot, diag);
             }
@@ -159,6 +199,7 @@ impl Simulation {
             }
         }
         self.check_regime();
+        self.sync_qs_stats();
         Ok(self.state.time >= t_target * (1.0 - 1e-12))
     }
 
@@ -168,7 +209,19 @@ impl Simulation {
         self.ledger = snap.1;
         self.stats = snap.2;
         self.loads = snap.3;
+        if let Some(c) = self.qs.as_mut() {
+            c.snapshot = None; // the next step re-solves at the restored state
+        }
         Err(RunError::Unstable { time, step, diagnosis })
+    }
+
+    fn sync_qs_stats(&mut self) {
+        if let Some(c) = &self.qs {
+            self.stats.quasi_static = Some(c.stats.clone());
+            if c.stats.picard_unconverged > 0 && !self.stats.warnings.iter().any(|w| w.starts_with("Picard")) {
+                self.stats.warnings.push(format!("Picard iteration stopped unconverged in {} solves (solver.quasi_static.picard_max)", c.stats.picard_unconverged));
+            }
+        }
     }
 
     /// A diagnosis when the state is no longer physical: NaN, escaped particles, density blown up.
@@ -218,6 +271,9 @@ impl Simulation {
 
     /// Gauge pressure c^2 (rho - rho0) of the workpiece (Pa).
     pub fn gauge_pressure(&self, set: &ParticleSet) -> Vec<f64> {
+        if self.qs.is_some() {
+            return set.p.clone();
+        }
         set.rho.iter().map(|&r| self.model.eos.gauge(r)).collect()
     }
 

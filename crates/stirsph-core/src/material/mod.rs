@@ -4,6 +4,7 @@
 //! verification case V3 is written in gamma_dot = sqrt(2 D:D) = sqrt(3) eps_eq and converts.
 pub mod linear_temperature;
 pub mod power_law;
+pub mod radial_power;
 pub mod sheppard_wright;
 
 use serde::{Deserialize, Serialize};
@@ -11,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use crate::case::{Material, ViscosityLawKind, CELSIUS_TO_KELVIN};
 pub use linear_temperature::LinearTemperature;
 pub use power_law::PowerLaw;
+pub use radial_power::RadialPower;
 pub use sheppard_wright::SheppardWright;
 
 /// A viscosity law, evaluated per particle.
@@ -20,6 +22,7 @@ pub enum ViscosityLaw {
     LinearTemperature(LinearTemperature),
     SheppardWright(SheppardWright),
     PowerLaw(PowerLaw),
+    RadialPower(RadialPower),
 }
 
 impl ViscosityLaw {
@@ -55,6 +58,11 @@ impl ViscosityLaw {
                 let p = &m.power_law;
                 ViscosityLaw::PowerLaw(PowerLaw { k: p.k, n: p.n, gamma_min: p.gamma_dot_min, mu_max: p.mu_max })
             }
+            ViscosityLawKind::RadialPower => {
+                let p = &m.radial_power;
+                // The centre is set by `Model::from_case` (the pin centre at t = 0).
+                ViscosityLaw::RadialPower(RadialPower { mu1: p.mu1, r1: p.r1, exponent: p.exponent, centre: [0.0, 0.0] })
+            }
         }
     }
 
@@ -66,6 +74,17 @@ impl ViscosityLaw {
             ViscosityLaw::LinearTemperature(l) => l.mu(t),
             ViscosityLaw::SheppardWright(l) => l.mu(t, eps_eq),
             ViscosityLaw::PowerLaw(l) => l.mu(eps_eq),
+            ViscosityLaw::RadialPower(l) => l.mu1,
+        }
+    }
+
+    /// Viscosity (Pa s) of a particle at position `x` (m): as [`ViscosityLaw::mu`], except for the
+    /// spatial `radial-power` field.
+    #[inline]
+    pub fn mu_at(&self, t: f64, eps_eq: f64, x: crate::vec2::V2) -> f64 {
+        match self {
+            ViscosityLaw::RadialPower(l) => l.mu(x),
+            _ => self.mu(t, eps_eq),
         }
     }
 
@@ -81,6 +100,7 @@ impl ViscosityLaw {
             ViscosityLaw::LinearTemperature(l) => l.mu(t0.min(l.t_ref)),
             ViscosityLaw::SheppardWright(l) => l.mu(t0, eps_ref),
             ViscosityLaw::PowerLaw(l) => l.mu(eps_ref),
+            ViscosityLaw::RadialPower(l) => l.mu1,
         }
     }
 }

@@ -53,6 +53,10 @@ pub struct ParticleSet {
     pub strain_rate: Vec<f64>,
     /// XSPH correction of the transport velocity of the last evaluation (m/s).
     pub v_xsph: Vec<V2>,
+    /// Pressure solved by the quasi-static scheme (Pa, gauge: volume-weighted mean zero); the
+    /// explicit scheme reports c^2 (rho - rho0) instead and leaves this at 0.
+    #[serde(default)]
+    pub p: Vec<f64>,
 }
 
 impl ParticleSet {
@@ -80,6 +84,7 @@ impl ParticleSet {
         self.dtemp.push(0.0);
         self.strain_rate.push(0.0);
         self.v_xsph.push([0.0, 0.0]);
+        self.p.push(0.0);
     }
 
     /// Reorders every field: new[k] = old[perm[k]].
@@ -99,6 +104,7 @@ impl ParticleSet {
         self.dtemp = permute(&self.dtemp, perm);
         self.strain_rate = permute(&self.strain_rate, perm);
         self.v_xsph = permute(&self.v_xsph, perm);
+        self.p = permute(&self.p, perm);
     }
 
     /// True when every field has one entry per particle.
@@ -119,6 +125,7 @@ impl ParticleSet {
             self.dtemp.len(),
             self.strain_rate.len(),
             self.v_xsph.len(),
+            self.p.len(),
         ]
         .iter()
         .all(|&l| l == n)

@@ -1,5 +1,6 @@
 //! Time-integration schemes over the shared kernels, sets, materials and tool.
 pub mod neighbors;
+pub mod quasi_static;
 pub mod rates;
 pub mod timestep;
 pub mod wcsph_verlet;

@@ -140,8 +140,8 @@ pub fn update_viscosity(model: &Model, work: &mut ParticleSet, tool: &ParticleSe
         work.strain_rate = rates;
     }
     let law = &model.law;
-    work.mu.par_iter_mut().zip(work.temp.par_iter().zip(work.strain_rate.par_iter())).for_each(|(mu, (&t, &e))| {
-        *mu = law.mu(t, e);
+    work.mu.par_iter_mut().zip(work.temp.par_iter().zip(work.strain_rate.par_iter())).zip(work.x.par_iter()).for_each(|((mu, (&t, &e)), &x)| {
+        *mu = law.mu_at(t, e, x);
     });
 }
 

@@ -9,7 +9,8 @@ use crate::model::Model;
 use crate::particles::ParticleSet;
 use crate::vec2::norm;
 
-pub const LIMITS: [&str; 4] = ["acoustic", "viscous", "thermal", "force"];
+/// The last, "advection", is the limit of the quasi-static scheme (advection_cfl h / |v|max).
+pub const LIMITS: [&str; 5] = ["acoustic", "viscous", "thermal", "force", "advection"];
 
 /// Returns (dt, index into LIMITS of the binding limit).
 pub fn stable_dt(model: &Model, work: &ParticleSet) -> (f64, usize) {

@@ -1,0 +1,170 @@
+//! One velocity solve: the Picard iteration on mu(T, eps_eq) around the linear Stokes solve, then
+//! pressure gauge, strain rate, the loads the tool supplies and the plastic heating per particle.
+//!
+//! Loads: the force a boundary particle B exerts on a workpiece particle a is its Morris pair
+//! force plus the pressure pair force -2 V_a V_B p_a grad W_aB (the wall part of the gradient
+//! that the difference form leaves implicit). For the tool the Morris pair force is evaluated in
+//! the tool's rigid frame, f = -V_a c_aB beta (v_a - v_tool(x_a)): the Laplacian form's traction
+//! mu dv/dn is not objective, and only in the frame of a rigid no-slip wall does it equal the
+//! traction of the full stress mu (grad v + grad v^T) n (there grad v^T n = 0 for div v = 0). In
+//! the lab frame the Laplacian-form torque of Taylor-Couette is (R1^2 + R2^2)/(2 R2^2) of the exact
+//! one (0.53 for V4); in the tool frame it is within the V4 bounds (tests). The arm of each pair
+//! force is the point where it crosses the wall: the projection of the pair midpoint on the pin
+//! surface (with the arm at the tool particle, as `schemes/rates.rs` does, V4 comes out 6% low at
+//! dx = 0.25 mm, with the arm at the workpiece particle 6% high).
+//! Heat: q_a = beta 2 mu_a D_a:D_a (W/m3) with the corrected velocity gradient.
+use rayon::prelude::*;
+
+use super::assembly::assemble;
+use super::geometry::{build_ops, velocity_gradient, Boundaries, ParticleOps, Side};
+use super::solver::LinearSolver;
+use crate::case::{QuasiStatic, ViscousOperator};
+use crate::model::Model;
+use crate::particles::ParticleSet;
+use crate::physics::velocity_gradient::d_double_dot;
+use crate::schemes::neighbors::SetNeighbors;
+use crate::schemes::rates::Loads;
+use crate::vec2::{add, cross, dot, scale, sub, V2};
+
+/// What one solve reports.
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize)]
+pub struct SolveReport {
+    pub picard_iterations: u64,
+    /// max |mu_new - mu| / mu of the last Picard iteration.
+    pub picard_change: f64,
+    pub converged: bool,
+    pub residual: f64,
+    /// Torque with the Morris pair forces in the lab frame (for comparison; not the reported one).
+    pub torque_lab: f64,
+    /// Torque of the same (tool-frame) pair forces with the arm at the workpiece particle and at
+    /// the tool particle (for comparison; the reported arm is on the pin surface).
+    pub torque_arm_a: f64,
+    pub torque_arm_wall: f64,
+    pub wall_s: f64,
+}
+
+/// Per-particle results of a solve that the step needs.
+pub struct FlowField {
+    /// D:D (1/s2) per workpiece particle.
+    pub dd: Vec<f64>,
+    pub loads: Loads,
+    pub report: SolveReport,
+}
+
+/// Solves for v and p of the workpiece at time `t` (tool and wall velocities already set).
+pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet, bd: &Boundaries, nb: &SetNeighbors, lin: &mut LinearSolver) -> Result<FlowField, String> {
+    let start = std::time::Instant::now();
+    let full = q.viscous_operator == ViscousOperator::FullStress;
+    let law = &model.law;
+    let h = model.h;
+    let n = work.len();
+    // mu from T and the last strain rate.
+    let mut mu: Vec<f64> = (0..n).map(|a| law.mu_at(work.temp[a], work.strain_rate[a], work.x[a])).collect();
+    let mut report = SolveReport::default();
+    let mut ops: Vec<ParticleOps>;
+    loop {
+        ops = build_ops(model, t, work, bd, nb, &mu, full);
+        let sys = assemble(&ops, h, q.pressure_stabilisation, full);
+        let reuse = q.reuse_factorisation;
+        let (x, res) = lin.solve(sys.n, &sys.triplets, &sys.rhs, reuse)?;
+        report.residual = res;
+        report.picard_iterations += 1;
+        for a in 0..n {
+            work.v[a] = [x[3 * a], x[3 * a + 1]];
+            work.p[a] = x[3 * a + 2] * mu[a] / h;
+        }
+        // Strain rate and the viscosity it implies.
+        let eps: Vec<f64> = (0..n).into_par_iter().map(|a| (2.0 / 3.0 * d_double_dot(velocity_gradient(&ops[a], a, &work.v))).sqrt()).collect();
+        work.strain_rate = eps;
+        if !law.needs_strain_rate() {
+            report.picard_change = 0.0;
+            report.converged = true;
+            break;
+        }
+        let mu_new: Vec<f64> = (0..n).map(|a| law.mu_at(work.temp[a], work.strain_rate[a], work.x[a])).collect();
+        let change = mu_new.iter().zip(&mu).map(|(a, b)| ((a - b) / b).abs()).fold(0.0, f64::max);
+        report.picard_change = change;
+        // Under-relaxation in log mu keeps the iteration stable for shear-thinning laws.
+        mu = mu_new.iter().zip(&mu).map(|(a, b)| (0.5 * (a.ln() + b.ln())).exp()).collect();
+        if change < q.picard_tol {
+            report.converged = true;
+            break;
+        }
+        if report.picard_iterations >= q.picard_max {
+            report.converged = false;
+            break;
+        }
+    }
+    // Pressure gauge: volume-weighted mean zero.
+    let (mut pv, mut vs) = (0.0, 0.0);
+    for a in 0..n {
+        let vol = work.mass[a] / work.rho[a];
+        pv += work.p[a] * vol;
+        vs += vol;
+    }
+    let pm = pv / vs;
+    work.p.iter_mut().for_each(|p| *p -= pm);
+    work.mu = mu;
+
+    let dd: Vec<f64> = (0..n).into_par_iter().map(|a| d_double_dot(velocity_gradient(&ops[a], a, &work.v))).collect();
+    let loads = loads(model, work, &ops, bd, &dd);
+    report.torque_lab = loads.1[0];
+    report.torque_arm_a = loads.1[1];
+    report.torque_arm_wall = loads.1[2];
+    report.wall_s = start.elapsed().as_secs_f64();
+    Ok(FlowField { dd, loads: loads.0, report })
+}
+
+/// (loads, lab-frame torque).
+fn loads(model: &Model, work: &ParticleSet, ops: &[ParticleOps], bd: &Boundaries, dd: &[f64]) -> (Loads, [f64; 3]) {
+    let beta = model.beta;
+    let per: Vec<(V2, f64, f64, f64, f64, f64, f64)> = (0..work.len())
+        .into_par_iter()
+        .map(|a| {
+            let o = &ops[a];
+            let va = work.v[a];
+            let pa = work.p[a];
+            let (mut force, mut torque, mut torque_lab, mut power, mut ta, mut tw) = ([0.0; 2], 0.0, 0.0, 0.0, 0.0, 0.0);
+            for w in &o.bnd {
+                let fp = scale(w.vgrad, -2.0 * o.vol * pa);
+                match w.side {
+                    Side::Tool => {
+                        let (_, _, vel, om) = bd.pin.unwrap();
+                        let f = add(scale(sub(va, w.vw_a), -o.vol * w.c * w.beta), fp);
+                        let f_lab = add(scale(sub(scale(va, w.beta), w.known()), -o.vol * w.c), fp);
+                        force = add(force, f);
+                        let mid = add(w.x_b, scale(w.x_ab, 0.5));
+                        let (_, radius, _, _) = bd.pin.unwrap();
+                        torque += cross(scale(mid, radius / crate::vec2::norm(mid)), f);
+                        torque_lab += cross(w.x_b, f_lab);
+                        ta += cross(add(w.x_b, w.x_ab), f);
+                        tw += cross(w.x_b, f);
+                        let _ = (vel, om);
+                    }
+                    Side::Wall => {
+                        let f = add(scale(sub(scale(va, w.beta), w.known()), -o.vol * w.c), fp);
+                        power += dot(f, w.v_b);
+                    }
+                }
+            }
+            let heat = beta * 2.0 * o.mu * dd[a] * o.vol;
+            (force, torque, torque_lab, power, heat, ta, tw)
+        })
+        .collect();
+    let mut l = Loads::default();
+    let mut tl = 0.0;
+    let (mut sta, mut stw) = (0.0, 0.0);
+    for (f, t, t_lab, p, q, ta, tw) in per {
+        sta += ta;
+        stw += tw;
+        l.force = add(l.force, f);
+        l.torque += t;
+        tl += t_lab;
+        l.power += p;
+        l.heat += q;
+    }
+    if let Some((_, _, vel, om)) = bd.pin {
+        l.power += l.torque * om + dot(l.force, vel);
+    }
+    (l, [tl, sta, stw])
+}

@@ -1,0 +1,226 @@
+//! Per-particle operator weights of the quasi-static scheme, computed once per solve from the
+//! neighbour lists: the Morris viscous coefficients, the corrected (renormalised) gradient weights
+//! and the boundary data (Morris extrapolation factor, rigid wall velocity).
+//!
+//! Corrected gradient (first-order consistent also where the support is one-sided):
+//! grad f_a = sum_b g_ab (f_b - f_a),  g_ab = B_a^-1 V_b grad_a W_ab,
+//! B_a = sum_b V_b grad_a W_ab (x) x_ba. Two matrices: B over every neighbour (velocity, whose
+//! boundary values are known) and B over workpiece neighbours only (pressure and viscosity, which
+//! live on the workpiece only).
+use rayon::prelude::*;
+
+use crate::case::BoundaryVelocity;
+use crate::domain::WallShape;
+use crate::model::Model;
+use crate::neighbors::NeighborList;
+use crate::particles::ParticleSet;
+use crate::physics::boundary_velocity::morris_beta;
+use crate::physics::viscous_cleary::harmonic_mean;
+use crate::schemes::neighbors::SetNeighbors;
+use crate::vec2::{add, dot, norm, omega_cross, scale, sub, V2};
+
+/// Which boundary a neighbour belongs to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Tool,
+    Wall,
+}
+
+/// A workpiece neighbour b of a.
+#[derive(Clone, Copy, Debug)]
+pub struct WorkNb {
+    pub b: u32,
+    /// Morris coefficient c_ab = -2 V_b mu_ab (x_ab . grad W)/(r^2 + eta^2) > 0: -div(mu grad v)_a ~ sum_b c_ab (v_a - v_b).
+    pub c: f64,
+    /// 2 V_b (x_ab . grad W)/(r^2 + eta^2) < 0: Lap f_a ~ sum_b lap (f_a - f_b).
+    pub lap: f64,
+    /// Corrected gradient weight over all neighbours.
+    pub g_all: V2,
+    /// Corrected gradient weight over workpiece neighbours.
+    pub g_w: V2,
+    /// V_b grad_a W_ab (uncorrected).
+    pub vgrad: V2,
+    pub x_ab: V2,
+}
+
+/// A boundary neighbour b of a (tool or wall particle).
+#[derive(Clone, Copy, Debug)]
+pub struct BndNb {
+    pub side: Side,
+    pub b: u32,
+    /// c_ab with mu_a, as for workpiece pairs.
+    pub c: f64,
+    /// Morris factor beta = 1 + d_B / max(d_A, dx/2) (1 for prescribed boundary velocity).
+    pub beta: f64,
+    /// Rigid velocity of this boundary at x_a and the boundary particle's own velocity.
+    pub vw_a: V2,
+    pub v_b: V2,
+    pub g_all: V2,
+    pub vgrad: V2,
+    pub x_ab: V2,
+    /// Position of b relative to the pin centre (tool) or absolute (wall).
+    pub x_b: V2,
+}
+
+impl BndNb {
+    /// Known part g of the Morris boundary term c (beta v_a - g) in the lab frame:
+    /// g = v_w(x_b) + (beta - 1) v_w(x_a) (`physics/boundary_velocity.rs`).
+    #[inline]
+    pub fn known(&self) -> V2 {
+        add(self.v_b, scale(self.vw_a, self.beta - 1.0))
+    }
+
+    /// Velocity of the boundary particle as the gradient sees it: the fluid's relative velocity
+    /// extrapolated linearly through the wall in the wall's rigid frame (the same extrapolation
+    /// as the viscous term), v_B = v_w(x_B) - (beta - 1)(v_a - v_w(x_a)) = known - (beta - 1) v_a.
+    /// With the rigid velocity itself the support of a particle next to the wall would straddle a
+    /// kink, and D:D there (hence the heating) would be about half its value.
+    #[inline]
+    pub fn ghost(&self, v_a: V2) -> V2 {
+        sub(self.known(), scale(v_a, self.beta - 1.0))
+    }
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct ParticleOps {
+    pub work: Vec<WorkNb>,
+    pub bnd: Vec<BndNb>,
+    pub vol: f64,
+    pub mu: f64,
+    /// grad mu (corrected, workpiece neighbours).
+    pub grad_mu: V2,
+}
+
+/// Boundary sets as the scheme sees them.
+pub struct Boundaries<'a> {
+    pub tool: &'a ParticleSet,
+    pub wall: &'a ParticleSet,
+    pub pin: Option<(V2, f64, V2, f64)>,
+    pub walls: Option<WallShape>,
+}
+
+fn inv2(m: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
+    let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+    let scale_ = 0.25 * (m[0][0].abs() + m[1][1].abs()).powi(2);
+    if !(det.abs() > 1e-3 * scale_) {
+        return [[1.0, 0.0], [0.0, 1.0]];
+    }
+    [[m[1][1] / det, -m[0][1] / det], [-m[1][0] / det, m[0][0] / det]]
+}
+
+#[inline]
+fn mat_vec(m: [[f64; 2]; 2], v: V2) -> V2 {
+    [m[0][0] * v[0] + m[0][1] * v[1], m[1][0] * v[0] + m[1][1] * v[1]]
+}
+
+/// Builds the operator weights of every workpiece particle at time `t` with viscosities `mu`.
+pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb: &SetNeighbors, mu: &[f64], need_grad_mu: bool) -> Vec<ParticleOps> {
+    let k = model.kernel;
+    let eta2 = model.eta2;
+    let per = model.periodic;
+    let extrapolate = model.boundary_velocity == BoundaryVelocity::Extrapolated;
+    let d_min = 0.5 * model.dx;
+    let _ = t;
+    (0..work.len())
+        .into_par_iter()
+        .map(|a| {
+            let xa = work.x[a];
+            let mu_a = mu[a];
+            let mut ops = ParticleOps { vol: work.mass[a] / work.rho[a], mu: mu_a, ..Default::default() };
+            let mut b_all = [[0.0; 2]; 2];
+            let mut b_w = [[0.0; 2]; 2];
+            let geom = |xb: V2, vol_b: f64| {
+                let x_ab = per.min_image(sub(xa, xb));
+                let r2 = dot(x_ab, x_ab);
+                let fr = k.f_over_r(r2.sqrt());
+                let vgrad = scale(x_ab, fr * vol_b);
+                let f = 2.0 * vol_b * fr * r2 / (r2 + eta2);
+                (x_ab, vgrad, f)
+            };
+            for &b in nb.ww.row(a) {
+                let bu = b as usize;
+                let (x_ab, vgrad, lap) = geom(work.x[bu], work.mass[bu] / work.rho[bu]);
+                for i in 0..2 {
+                    for j in 0..2 {
+                        b_w[i][j] -= vgrad[i] * x_ab[j];
+                    }
+                }
+                let c = -harmonic_mean(mu_a, mu[bu]) * lap;
+                ops.work.push(WorkNb { b, c, lap, g_all: [0.0; 2], g_w: [0.0; 2], vgrad, x_ab });
+            }
+            b_all = add2(b_all, b_w);
+            let mut push_bnd = |side: Side, set: &ParticleSet, list: &NeighborList| {
+                for &b in list.row(a) {
+                    let bu = b as usize;
+                    let xb = set.x[bu];
+                    let (x_ab, vgrad, lap) = geom(xb, set.mass[bu] / set.rho[bu]);
+                    for i in 0..2 {
+                        for j in 0..2 {
+                            b_all[i][j] -= vgrad[i] * x_ab[j];
+                        }
+                    }
+                    let (beta, vw_a, x_rel) = match side {
+                        Side::Tool => {
+                            let (c, r, vel, om) = bd.pin.expect("tool neighbours need a pin");
+                            let d_a = norm(sub(xa, c)) - r;
+                            let d_b = r - norm(sub(xb, c));
+                            let beta = if extrapolate { morris_beta(d_a, d_b, d_min) } else { 1.0 };
+                            (beta, add(vel, omega_cross(om, sub(xa, c))), sub(xb, c))
+                        }
+                        Side::Wall => {
+                            let w = bd.walls.expect("wall neighbours need walls");
+                            let beta = if extrapolate { morris_beta(w.inner_distance(xa), w.outer_distance(xb), d_min) } else { 1.0 };
+                            (beta, set.v[bu], xb)
+                        }
+                    };
+                    ops.bnd.push(BndNb { side, b, c: -mu_a * lap, beta, vw_a, v_b: set.v[bu], g_all: [0.0; 2], vgrad, x_ab, x_b: x_rel });
+                }
+            };
+            if bd.pin.is_some() {
+                push_bnd(Side::Tool, bd.tool, &nb.wt);
+            }
+            if bd.walls.is_some() {
+                push_bnd(Side::Wall, bd.wall, &nb.wl);
+            }
+            let ia = inv2(b_all);
+            let iw = inv2(b_w);
+            let mut gmu = [0.0; 2];
+            for w in ops.work.iter_mut() {
+                w.g_all = mat_vec(ia, w.vgrad);
+                w.g_w = mat_vec(iw, w.vgrad);
+                if need_grad_mu {
+                    gmu = add(gmu, scale(w.g_w, mu[w.b as usize] - mu_a));
+                }
+            }
+            for w in ops.bnd.iter_mut() {
+                w.g_all = mat_vec(ia, w.vgrad);
+            }
+            ops.grad_mu = gmu;
+            ops
+        })
+        .collect()
+}
+
+fn add2(a: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
+    [[a[0][0] + b[0][0], a[0][1] + b[0][1]], [a[1][0] + b[1][0], a[1][1] + b[1][1]]]
+}
+
+/// Velocity gradient L_ij = dv_i/dx_j of particle a (corrected, boundary particles at their velocity).
+pub fn velocity_gradient(ops: &ParticleOps, a: usize, v: &[V2]) -> [[f64; 2]; 2] {
+    let va = v[a];
+    let mut l = [[0.0; 2]; 2];
+    let mut acc = |dv: V2, g: V2| {
+        for i in 0..2 {
+            for j in 0..2 {
+                l[i][j] += dv[i] * g[j];
+            }
+        }
+    };
+    for w in &ops.work {
+        acc(sub(v[w.b as usize], va), w.g_all);
+    }
+    for w in &ops.bnd {
+        acc(sub(w.ghost(va), va), w.g_all);
+    }
+    l
+}

@@ -1,0 +1,189 @@
+//! The production scheme `quasi-static` (issue #4; DESIGN.md section 5): the weld is a creeping
+//! flow (Re ~ 1e-9), so the velocity of the workpiece solves the SPH-discretised Stokes problem
+//! (viscous + pressure, incompressible with a Brezzi-Pitkaranta pressure stabilisation) with the
+//! tool and walls as velocity conditions, by one sparse LU solve (faer) per refresh; particles are
+//! advected with that field (RK2, carried with the pin between refreshes) and shifted; heat is
+//! sub-cycled. The step is bound by advection only.
+//!
+//! One step (`step`):
+//! 1. every `refresh_every` steps: neighbour lists, Picard loop {operators with mu(T, eps_eq),
+//!    assemble, solve (reusing the last LU as preconditioner)}, pressure gauge, loads, heating;
+//!    the solved cloud becomes the snapshot the particles move with;
+//! 2. heat over dt (sub-cycled conduction + plastic heating + losses);
+//! 3. advection by the snapshot's field (midpoint rule), shifting, tool and walls moved.
+//!
+//! Files: `geometry` (operator weights), `assembly` (the linear system), `solver` (faer LU and
+//! its reuse), `flow` (Picard, gauge, loads, heating), `advection` (snapshot, RK2, shifting),
+//! `heat` (sub-cycled conduction).
+pub mod advection;
+pub mod assembly;
+pub mod flow;
+pub mod geometry;
+pub mod heat;
+pub mod solver;
+
+#[cfg(test)]
+mod tests;
+
+use serde::{Deserialize, Serialize};
+
+use crate::case::QuasiStatic;
+use crate::model::Model;
+use crate::neighbors::CellGrid;
+use crate::schemes::neighbors;
+use crate::schemes::rates::Loads;
+use crate::sim::State;
+use crate::vec2::{add, scale};
+use advection::Snapshot;
+use flow::{solve_flow, SolveReport};
+use geometry::Boundaries;
+use solver::LinearSolver;
+
+/// Refreshes between reorderings of the workpiece in cell order (the LU is then refactorised).
+pub const REORDER_EVERY_SOLVES: u64 = 20;
+
+/// Counters of the scheme, reported in the summary.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct QsStats {
+    pub solves: u64,
+    pub picard_iterations: u64,
+    pub picard_unconverged: u64,
+    pub factorisations: u64,
+    pub reused_solves: u64,
+    pub richardson_iterations: u64,
+    pub solve_wall_s: f64,
+    pub last: SolveReport,
+}
+
+/// Scheme state that is not part of the physical state (rebuilt after a restore).
+#[derive(Default)]
+pub struct QsCache {
+    pub lin: LinearSolver,
+    pub snapshot: Option<Snapshot>,
+    pub since_solve: u64,
+    pub stats: QsStats,
+    /// Loads of the last solve (torque, force, power), heating per volume of each particle.
+    pub loads: Loads,
+    pub dd: Vec<f64>,
+}
+
+fn centre(model: &Model, t: f64) -> [f64; 2] {
+    model.pin.map(|p| p.motion.centre(t)).unwrap_or([0.0, 0.0])
+}
+
+/// Solves the flow at the current state and stores the snapshot.
+pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache) -> Result<Loads, String> {
+    if cache.stats.solves % REORDER_EVERY_SOLVES == 0 && !st.work.is_empty() {
+        let grid = CellGrid::build(&st.work.x, model.kernel.support_radius(), model.periodic);
+        let perm = grid.sorted_indices().to_vec();
+        st.work.permute(&perm);
+        let old = std::mem::take(&mut cache.lin.last_x);
+        if old.len() == 3 * perm.len() {
+            let mut x = vec![0.0; old.len()];
+            for (k, &p) in perm.iter().enumerate() {
+                x[3 * k..3 * k + 3].copy_from_slice(&old[3 * p as usize..3 * p as usize + 3]);
+            }
+            cache.lin.last_x = x;
+        }
+        cache.lin.invalidate();
+    }
+    let nb = neighbors::build(model, &st.work, &st.tool, &st.wall, false);
+    let time = st.time;
+    let f = {
+        let State { work, tool, wall, .. } = st;
+        let pin = model.pin.map(|p| (p.motion.centre(time), p.radius, p.motion.velocity, p.motion.omega));
+        let bd = Boundaries { tool, wall, pin, walls: model.walls };
+        solve_flow(model, q, time, work, &bd, &nb, &mut cache.lin)?
+    };
+    cache.stats.solves += 1;
+    cache.stats.picard_iterations += f.report.picard_iterations;
+    if !f.report.converged {
+        cache.stats.picard_unconverged += 1;
+    }
+    cache.stats.factorisations = cache.lin.factorisations;
+    cache.stats.reused_solves = cache.lin.reused;
+    cache.stats.richardson_iterations = cache.lin.iterations;
+    cache.stats.solve_wall_s += f.report.wall_s;
+    cache.stats.last = f.report.clone();
+    cache.snapshot = Some(Snapshot::new(model, centre(model, st.time), [&st.work, &st.tool, &st.wall], &f.dd));
+    cache.dd = f.dd;
+    cache.loads = f.loads;
+    cache.since_solve = 0;
+    Ok(f.loads)
+}
+
+/// The first solve (t = 0 or after a restore).
+pub fn initialise(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache) -> Result<Loads, String> {
+    place_boundaries(model, st, st.time);
+    refresh(model, q, st, cache)
+}
+
+/// Tool particles at time t by the motion program (eq 54).
+fn place_boundaries(model: &Model, st: &mut State, t: f64) {
+    if let Some(pin) = model.pin {
+        let tl = &mut st.tool;
+        for i in 0..tl.len() {
+            tl.x[i] = pin.motion.place(t, tl.x_body[i]);
+            tl.v[i] = pin.motion.velocity_at(t, tl.x[i]);
+        }
+    }
+}
+
+/// The advection time step: advection_cfl h / |v|max of the last solve.
+pub fn time_step(model: &Model, q: &QuasiStatic, cache: &QsCache) -> f64 {
+    let vmax = cache.snapshot.as_ref().map(|s| s.vmax).unwrap_or(0.0);
+    if vmax > 0.0 {
+        q.advection_cfl * model.h / vmax
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Advances the state by dt; returns the loads of the step (heat and loss as applied over it).
+pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache, dt: f64) -> Result<Loads, String> {
+    if cache.snapshot.is_none() || cache.since_solve >= q.refresh_every {
+        refresh(model, q, st, cache)?;
+    }
+    let t0 = st.time;
+    let t1 = t0 + dt;
+    let snap = cache.snapshot.take().expect("snapshot");
+    let nb = neighbors::build(model, &st.work, &st.tool, &st.wall, false);
+    // Heating of each particle: beta 2 mu(T_a) D:D, D:D from the solve (nodal right after it,
+    // else sampled in the pin's frame where the particle now is).
+    let c0 = centre(model, t0);
+    let dd: Vec<f64> = if cache.since_solve == 0 {
+        cache.dd.clone()
+    } else {
+        use rayon::prelude::*;
+        st.work.x.par_iter().map(|&x| snap.sample(model, crate::vec2::sub(x, c0)).1).collect()
+    };
+    let law = &model.law;
+    let heat_q: Vec<f64> = (0..st.work.len())
+        .map(|a| {
+            let mu = law.mu_at(st.work.temp[a], st.work.strain_rate[a], st.work.x[a]);
+            st.work.mu[a] = mu;
+            model.beta * 2.0 * mu * dd[a]
+        })
+        .collect();
+    let (heat, loss) = heat::advance_heat(model, &mut st.work, &nb.ww, &heat_q, dt);
+    // Advection, shifting.
+    let c_mid = centre(model, t0 + 0.5 * dt);
+    let v = advection::advect(model, &snap, &mut st.work, dt, c0, c_mid);
+    st.work.v = v;
+    advection::shift(model, q.shifting, dt, &mut st.work, [(&st.tool, &nb.wt), (&st.wall, &nb.wl)], &nb.ww);
+    place_boundaries(model, st, t1);
+    {
+        let l = &mut st.wall;
+        for i in 0..l.len() {
+            l.x[i] = model.periodic.wrap(add(l.x[i], scale(l.v[i], dt)));
+        }
+    }
+    cache.snapshot = Some(snap);
+    cache.since_solve += 1;
+    st.time = t1;
+    st.steps += 1;
+    let mut loads = cache.loads;
+    loads.heat = heat;
+    loads.loss = loss;
+    Ok(loads)
+}
