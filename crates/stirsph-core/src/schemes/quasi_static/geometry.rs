@@ -48,7 +48,7 @@ pub struct WorkNb {
 pub struct BndNb {
     pub side: Side,
     pub b: u32,
-    /// c_ab with mu_a, as for workpiece pairs.
+    /// c_ab with mu_a (full-stress: mu extrapolated to the pair midpoint), as for workpiece pairs.
     pub c: f64,
     /// Morris factor beta = 1 + d_B / max(d_A, dx/2) (1 for prescribed boundary velocity).
     pub beta: f64,
@@ -194,6 +194,13 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
             }
             for w in ops.bnd.iter_mut() {
                 w.g_all = mat_vec(ia, w.vgrad);
+                if need_grad_mu {
+                    // mu of a boundary pair at the pair midpoint (which lies on the wall on
+                    // average), extrapolated with grad mu, instead of mu_a: where mu varies across
+                    // the first layer (V4b: 9% over dx/2) mu_a misstates the wall traction.
+                    let mu_mid = (mu_a - 0.5 * dot(gmu, w.x_ab)).clamp(0.5 * mu_a, 2.0 * mu_a);
+                    w.c *= mu_mid / mu_a;
+                }
             }
             ops.grad_mu = gmu;
             ops

@@ -65,3 +65,115 @@ fn v4_taylor_couette_in_one_solve() {
         assert!(((t - t_exact) / t_exact).abs() < 0.02, "torque {t} vs {t_exact}");
     }
 }
+
+/// V4b: mu = mu1 (r/R1)^-2; u = W r ln(R2/r)/ln(R2/R1), T' = 2 pi W mu1 R1^2 / ln(R2/R1).
+fn v4b(op: ViscousOperator, dx: f64) -> (f64, f64, f64) {
+    let mut c = annulus(dx, op);
+    c.material.viscosity_law = ViscosityLawKind::RadialPower;
+    c.material.radial_power.mu1 = MU;
+    c.material.radial_power.r1 = R1;
+    c.material.radial_power.exponent = -2.0;
+    let sim = Simulation::new(c).unwrap();
+    let l = (R2 / R1).ln();
+    let (l2, t, _, _) = couette_errors(&sim, |r| W * r * (R2 / r).ln() / l);
+    let t_exact = 2.0 * std::f64::consts::PI * W * MU * R1 * R1 / l;
+    let heat = sim.loads.heat / (sim.model.beta * W);
+    eprintln!("V4b {op:?} dx = {dx:e}: L2 = {l2:.4e}, torque = {t:.3} (exact {t_exact:.3}, err {:.3e}), heat/(beta W) = {heat:.3}", (t - t_exact) / t_exact);
+    (l2, (t - t_exact) / t_exact, t_exact)
+}
+
+#[test]
+fn v4b_variable_viscosity_needs_the_full_stress() {
+    let (l2_lap, et_lap, _) = v4b(ViscousOperator::Laplacian, 2.5e-4);
+    let (l2, et, _) = v4b(ViscousOperator::FullStress, 2.5e-4);
+    assert!(l2 < 0.02, "full-stress u_theta L2 {l2}");
+    assert!(et.abs() < 0.03, "full-stress torque error {et}");
+    // The Laplacian form misses grad(mu).(grad v)^T: it is measurably worse.
+    assert!(l2_lap > 2.0 * l2 || et_lap.abs() > 2.0 * et.abs(), "laplacian L2 {l2_lap}, torque {et_lap}");
+}
+
+/// Convergence study (prints; `cargo test --release -- --ignored qs_convergence --nocapture`).
+#[test]
+#[ignore]
+fn qs_convergence() {
+    for dx in [5e-4, 2.5e-4, 1.25e-4] {
+        for op in [ViscousOperator::Laplacian, ViscousOperator::FullStress] {
+            let sim = Simulation::new(annulus(dx, op)).unwrap();
+            let (l2, t, t_lab, _) = couette_errors(&sim, v4_exact);
+            let t_exact = 4.0 * std::f64::consts::PI * MU * W * R1 * R1 * R2 * R2 / (R2 * R2 - R1 * R1);
+            eprintln!("V4 {op:?} dx = {dx:e}: n = {}, L2 = {l2:.4e}, torque err {:.3e} (lab {t_lab:.2}), heat/(beta P) - 1 = {:.3e}, solve {:.2} s", sim.state.work.len(), t / t_exact - 1.0, sim.loads.heat / (sim.model.beta * sim.loads.power) - 1.0, sim.qs.as_ref().unwrap().stats.solve_wall_s);
+            v4b(op, dx);
+        }
+    }
+}
+
+/// Checkerboard measure of the pressure: rms over particles of the high-pass part
+/// p_a - <p>_a (<p>_a the kernel-weighted mean over a's workpiece neighbours, a included), over
+/// the rms of p itself, and rms(p) over the viscous scale mu W.
+fn pressure_high_pass(sim: &Simulation) -> (f64, f64) {
+    let m = &sim.model;
+    let w = &sim.state.work;
+    let nb = crate::schemes::neighbors::build(m, w, &sim.state.tool, &sim.state.wall, false);
+    let (mut hp2, mut p2) = (0.0, 0.0);
+    for a in 0..w.len() {
+        let (mut s, mut ws) = (w.p[a] * m.kernel.w(0.0), m.kernel.w(0.0));
+        for &b in nb.ww.row(a) {
+            let b = b as usize;
+            let wk = m.kernel.w(norm(crate::vec2::sub(w.x[a], w.x[b])));
+            s += wk * w.p[b];
+            ws += wk;
+        }
+        hp2 += (w.p[a] - s / ws).powi(2);
+        p2 += w.p[a].powi(2);
+    }
+    let n = w.len() as f64;
+    ((hp2 / p2).sqrt(), (p2 / n).sqrt())
+}
+
+/// A pin translating through a clamped plate at constant mu: a flow with a real pressure field
+/// (about +-1e5 Pa ahead of and behind the pin).
+fn plate(eps: f64) -> Case {
+    let mut c = default_case();
+    c.solver.scheme = SchemeKind::QuasiStatic;
+    c.solver.quasi_static.pressure_stabilisation = eps;
+    c.material.viscosity_law = ViscosityLawKind::Constant;
+    c.material.viscosity = MU;
+    c.domain.length = 0.02;
+    c.domain.width = 0.02;
+    c.tool.x0 = 0.01;
+    c.tool.y0 = 0.01;
+    c.particles.dx = 5e-4;
+    c.thermal.h_edge = 0.0;
+    c
+}
+
+#[test]
+fn pressure_is_free_of_checkerboard_modes() {
+    let scale = MU * W;
+    let mut rows = Vec::new();
+    for eps in [0.5, 1e-2, 1e-5] {
+        let (hp_v4, rms_v4) = pressure_high_pass(&Simulation::new({
+            let mut c = annulus(5e-4, ViscousOperator::FullStress);
+            c.solver.quasi_static.pressure_stabilisation = eps;
+            c
+        }).unwrap());
+        let (hp_pl, rms_pl) = pressure_high_pass(&Simulation::new(plate(eps)).unwrap());
+        eprintln!("eps = {eps:e}: V4 rms(p)/(mu W) = {:.3e}, high-pass {hp_v4:.3e}; plate rms(p) = {rms_pl:.3e} Pa, high-pass {hp_pl:.3e}", rms_v4 / scale);
+        rows.push((hp_v4, rms_v4 / scale, hp_pl));
+    }
+    // Default stabilisation (0.5): V4's exact pressure is uniform; the solved one is small and smooth.
+    assert!(rows[0].1 < 0.02, "V4 rms(p)/(mu W) {}", rows[0].1);
+    assert!(rows[0].2 < 0.05, "plate pressure high-pass fraction {}", rows[0].2);
+    // Without (almost) any stabilisation the odd-even modes appear.
+    assert!(rows[2].2 > 4.0 * rows[0].2, "unstabilised high-pass {} vs stabilised {}", rows[2].2, rows[0].2);
+}
+
+#[test]
+fn energy_balance_heat_equals_beta_times_tool_power() {
+    // V4 at dx = 0.25 mm (steady at once: quasi-static): measured -1.70% (first order in dx:
+    // -4.96% at 0.5 mm, -0.80% at 0.125 mm); V4b full-stress -2.1%.
+    let sim = Simulation::new(annulus(2.5e-4, ViscousOperator::FullStress)).unwrap();
+    let r = sim.loads.heat / (sim.model.beta * sim.loads.power) - 1.0;
+    eprintln!("V4 heat/(beta P) - 1 = {r:.4e}");
+    assert!(r.abs() < 0.02, "{r}");
+}
