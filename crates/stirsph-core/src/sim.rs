@@ -25,7 +25,7 @@ pub struct State {
 /// Step statistics for the summary.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Stats {
-    pub limit_counts: [u64; 5],
+    pub limit_counts: [u64; 6],
     pub dts: Vec<f32>,
     pub t_max: f64,
     pub mu_min: f64,
@@ -157,7 +157,7 @@ impl Simulation {
                 return self.fail(snapshot, format!("solver.max_steps = {} reached before t = {t_target} s", self.case.solver.max_steps));
             }
             let (mut dt, limit) = match &self.qs {
-                Some(cache) => (quasi_static::time_step(&self.model, &self.case.solver.quasi_static, cache), 4),
+                Some(cache) => quasi_static::time_step(&self.model, &self.case.solver.quasi_static, cache),
                 None => stable_dt(&self.model, &self.state.work),
             };
             let remaining = t_target - self.state.time;

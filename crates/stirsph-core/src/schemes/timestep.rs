@@ -9,8 +9,9 @@ use crate::model::Model;
 use crate::particles::ParticleSet;
 use crate::vec2::norm;
 
-/// The last, "advection", is the limit of the quasi-static scheme (advection_cfl h / |v|max).
-pub const LIMITS: [&str; 5] = ["acoustic", "viscous", "thermal", "force", "advection"];
+/// The last two are the limits of the quasi-static scheme: "advection" (advection_cfl h / |v|max)
+/// and "heating" (solver.quasi_static.heating_dT_max over the largest heating rate in K/s).
+pub const LIMITS: [&str; 6] = ["acoustic", "viscous", "thermal", "force", "advection", "heating"];
 
 /// Returns (dt, index into LIMITS of the binding limit).
 pub fn stable_dt(model: &Model, work: &ParticleSet) -> (f64, usize) {

@@ -66,7 +66,11 @@ pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet
         ops = build_ops(model, t, work, bd, nb, &mu, full);
         let sys = assemble(&ops, h, q.pressure_stabilisation, full);
         let reuse = q.reuse_factorisation;
+        let t1 = std::time::Instant::now();
         let (x, res) = lin.solve(sys.n, &sys.triplets, &sys.rhs, reuse)?;
+        if std::env::var_os("STIRSPH_QS_TIMING").is_some() {
+            eprintln!("ops+assembly {:.3} s, solve {:.3} s, residual {res:.2e}", (t1 - start).as_secs_f64(), t1.elapsed().as_secs_f64());
+        }
         report.residual = res;
         report.picard_iterations += 1;
         for a in 0..n {

@@ -65,6 +65,8 @@ pub struct QsCache {
     /// Loads of the last solve (torque, force, power), heating per volume of each particle.
     pub loads: Loads,
     pub dd: Vec<f64>,
+    /// Largest plastic heating rate beta 2 mu D:D / (rho c_p) of the last step (K/s).
+    pub heat_rate_max: f64,
 }
 
 fn centre(model: &Model, t: f64) -> [f64; 2] {
@@ -106,6 +108,7 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     cache.stats.solve_wall_s += f.report.wall_s;
     cache.stats.last = f.report.clone();
     cache.snapshot = Some(Snapshot::new(model, centre(model, st.time), [&st.work, &st.tool, &st.wall], &f.dd));
+    cache.heat_rate_max = heat_rate_max(model, &st.work, &f.dd);
     cache.dd = f.dd;
     cache.loads = f.loads;
     cache.since_solve = 0;
@@ -129,14 +132,22 @@ fn place_boundaries(model: &Model, st: &mut State, t: f64) {
     }
 }
 
-/// The advection time step: advection_cfl h / |v|max of the last solve.
-pub fn time_step(model: &Model, q: &QuasiStatic, cache: &QsCache) -> f64 {
+/// The time step and the index into `timestep::LIMITS` of the limit that binds: advection
+/// (advection_cfl h / |v|max of the last solve) or heating (heating_dT_max / max heating rate).
+pub fn time_step(model: &Model, q: &QuasiStatic, cache: &QsCache) -> (f64, usize) {
     let vmax = cache.snapshot.as_ref().map(|s| s.vmax).unwrap_or(0.0);
-    if vmax > 0.0 {
-        q.advection_cfl * model.h / vmax
+    let adv = if vmax > 0.0 { q.advection_cfl * model.h / vmax } else { f64::INFINITY };
+    let heat = if cache.heat_rate_max > 0.0 { q.heating_dt_max / cache.heat_rate_max } else { f64::INFINITY };
+    if heat < adv {
+        (heat, 5)
     } else {
-        f64::INFINITY
+        (adv, 4)
     }
+}
+
+fn heat_rate_max(model: &Model, work: &crate::particles::ParticleSet, dd: &[f64]) -> f64 {
+    let rc = model.work_thermal.density * model.work_thermal.specific_heat;
+    (0..work.len()).map(|a| model.beta * 2.0 * work.mu[a] * dd[a] / rc).fold(0.0, f64::max)
 }
 
 /// Advances the state by dt; returns the loads of the step (heat and loss as applied over it).
@@ -165,6 +176,8 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
             model.beta * 2.0 * mu * dd[a]
         })
         .collect();
+    let rc = model.work_thermal.density * model.work_thermal.specific_heat;
+    cache.heat_rate_max = heat_q.iter().fold(0.0f64, |m, &q| m.max(q / rc));
     let (heat, loss) = heat::advance_heat(model, &mut st.work, &nb.ww, &heat_q, dt);
     // Advection, shifting.
     let c_mid = centre(model, t0 + 0.5 * dt);

@@ -82,7 +82,11 @@ impl LinearSolver {
                 }
             }
         }
+        let t0 = std::time::Instant::now();
         let lu = a.sp_lu().map_err(|e| format!("sparse LU failed: {e:?}"))?;
+        if std::env::var_os("STIRSPH_QS_TIMING").is_some() {
+            eprintln!("sparse LU: n = {n}, nnz = {}, {:.3} s", a.val().len(), t0.elapsed().as_secs_f64());
+        }
         self.factorisations += 1;
         let mut m = Mat::from_fn(n, 1, |i, _| b[i]);
         lu.solve_in_place(m.as_mut());

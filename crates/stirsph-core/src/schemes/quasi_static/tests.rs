@@ -177,3 +177,73 @@ fn energy_balance_heat_equals_beta_times_tool_power() {
     eprintln!("V4 heat/(beta P) - 1 = {r:.4e}");
     assert!(r.abs() < 0.02, "{r}");
 }
+
+/// Heated plane Couette: plates at y = 0 (fixed) and y = L (moving at V), adiabatic walls,
+/// linear-temperature law, an initial linear temperature profile. Quasi-static momentum gives a
+/// uniform shear stress tau = V / int dy/mu(T); rho c_p T_t = k T_yy + beta tau^2 / mu(T).
+/// Reference: cell-centred finite differences on 100 cells (5x finer than the particles), explicit in time, computed here.
+#[test]
+fn heated_couette_against_finite_differences() {
+    let (l, v0, a, t_end, dt_rise) = (1e-3, 1e-2, 1e7, 0.2, 200.0);
+    let mut c = default_case();
+    c.solver.scheme = SchemeKind::QuasiStatic;
+    c.solver.quasi_static.refresh_every = 1;
+    c.domain.kind = DomainKind::Channel;
+    c.domain.width = l;
+    c.domain.length = 6e-4;
+    c.domain.top_wall_velocity = v0;
+    c.particles.dx = 5e-5;
+    c.material.viscosity_law = ViscosityLawKind::LinearTemperature;
+    c.material.linear_temperature.a = a;
+    c.thermal.h_edge = 0.0;
+    let mut sim = Simulation::new(c.clone()).unwrap();
+    let t0 = sim.model.t0;
+    for i in 0..sim.state.work.len() {
+        sim.state.work.temp[i] = t0 + dt_rise * sim.state.work.x[i][1] / l;
+    }
+    {
+        let Simulation { model, case, state, qs, .. } = &mut sim;
+        super::refresh(model, &case.solver.quasi_static, state, qs.as_mut().unwrap()).unwrap();
+    }
+    sim.ledger = crate::ledger::Ledger::new(&sim.model, &sim.state);
+    sim.advance(t_end, f64::INFINITY).unwrap();
+
+    // Finite differences.
+    let law = sim.model.law.clone();
+    let th = sim.model.work_thermal;
+    let n = 100;
+    let dy = l / n as f64;
+    let mut temp: Vec<f64> = (0..n).map(|i| t0 + dt_rise * (i as f64 + 0.5) / n as f64).collect();
+    let diff = th.conductivity / (th.density * th.specific_heat);
+    let steps = (t_end / (0.2 * dy * dy / diff)).ceil() as usize;
+    let dt = t_end / steps as f64;
+    for _ in 0..steps {
+        let mu: Vec<f64> = temp.iter().map(|&t| law.mu(t, 0.0)).collect();
+        let tau = v0 / mu.iter().map(|m| dy / m).sum::<f64>();
+        let old = temp.clone();
+        for i in 0..n {
+            let lo = if i == 0 { old[i] } else { old[i - 1] };
+            let hi = if i == n - 1 { old[i] } else { old[i + 1] };
+            let cond = th.conductivity * (lo - 2.0 * old[i] + hi) / (dy * dy);
+            temp[i] = old[i] + dt * (cond + sim.model.beta * tau * tau / mu[i]) / (th.density * th.specific_heat);
+        }
+    }
+    let w = &sim.state.work;
+    let (mut e2, mut n2) = (0.0, 0.0);
+    for i in 0..w.len() {
+        let y = w.x[i][1];
+        let k = ((y / dy - 0.5).round() as usize).min(n - 1);
+        let rise_fd = temp[k] - t0;
+        e2 += (w.temp[i] - t0 - rise_fd).powi(2);
+        n2 += rise_fd.powi(2);
+    }
+    let err = (e2 / n2).sqrt();
+    let mean_fd = temp.iter().sum::<f64>() / n as f64 - t0;
+    let mean_sph = w.temp.iter().sum::<f64>() / w.len() as f64 - t0;
+    let r = sim.loads.heat / (sim.model.beta * sim.loads.power) - 1.0;
+    eprintln!("heated Couette: {} particles, {} steps, L2 of T - T0 vs FD {err:.3e}; mean rise SPH {mean_sph:.3} K, FD {mean_fd:.3} K; heat/(beta P) - 1 = {r:.3e}; ledger mismatch {:.3e}", w.len(), sim.state.steps, sim.ledger.mismatch());
+    assert!(err < 0.01, "T rise L2 error {err}");
+    assert!(r.abs() < 0.01, "energy balance {r}");
+    // Closes to the temperature correction of particle shifting (measured 1.0e-6).
+    assert!(sim.ledger.mismatch().abs() < 1e-4, "ledger {}", sim.ledger.mismatch());
+}

@@ -1,0 +1,58 @@
+//! The paper-validation weld (../shared/cases/paper-validation.md) with the quasi-static scheme,
+//! through the core only; prints progress and timings (not a test).
+//!
+//! cargo run --release --example qs_weld -- DX [END_TIME] [REFRESH_EVERY]
+use stirsph_core::case::{Case, SchemeKind};
+use stirsph_core::kernel::KernelKind;
+use stirsph_core::Simulation;
+
+fn defaults() -> Case {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/defaults.toml");
+    let mut v: toml::Table = toml::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    v.remove("output");
+    serde_json::from_str(&serde_json::to_string(&v).unwrap()).unwrap()
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let dx: f64 = args.get(1).map(|s| s.parse().unwrap()).unwrap_or(5e-4);
+    let end: f64 = args.get(2).map(|s| s.parse().unwrap()).unwrap_or(9.0);
+    let mut c = defaults();
+    // paper-validation.toml + the timesli-2012-al library entry (= the defaults of the material).
+    c.name = "paper-validation".into();
+    c.solver.scheme = SchemeKind::QuasiStatic;
+    c.solver.end_time = end;
+    c.particles.dx = dx;
+    c.particles.kernel = KernelKind::Gaussian;
+    if let Some(r) = args.get(3) {
+        c.solver.quasi_static.refresh_every = r.parse().unwrap();
+    }
+    let start = std::time::Instant::now();
+    let mut sim = Simulation::new(c).unwrap();
+    println!("dx = {dx:e} m: {} workpiece particles, set-up + first solve {:.2} s", sim.state.work.len(), start.elapsed().as_secs_f64());
+    let mut t = 0.0;
+    while t < end - 1e-12 {
+        t = (t + 1.0).min(end);
+        sim.advance(t, f64::INFINITY).unwrap();
+        let q = sim.stats.quasi_static.clone().unwrap();
+        println!(
+            "t = {:5.2} s  wall {:7.2} s  steps {:6}  solves {:5} (LU {:4}, reused {:4}, Richardson it {:5}, solve wall {:6.2} s)  T_max {:6.1} C  torque {:8.2} N m/m  force ({:9.1}, {:9.1}) N/m  heat {:8.2} W/m  beta P {:8.2} W/m  mismatch {:.2e}",
+            sim.state.time,
+            start.elapsed().as_secs_f64(),
+            sim.state.steps,
+            q.solves,
+            q.factorisations,
+            q.reused_solves,
+            q.richardson_iterations,
+            q.solve_wall_s,
+            sim.state.work.temp.iter().cloned().fold(f64::MIN, f64::max) - 273.15,
+            sim.loads.torque,
+            sim.loads.force[0],
+            sim.loads.force[1],
+            sim.loads.heat,
+            sim.model.beta * sim.loads.power,
+            sim.ledger.mismatch()
+        );
+    }
+    println!("done: wall {:.2} s, warnings {:?}", start.elapsed().as_secs_f64(), sim.stats.warnings);
+}
