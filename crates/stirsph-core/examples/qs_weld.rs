@@ -36,7 +36,7 @@ fn main() {
         sim.advance(t, f64::INFINITY).unwrap();
         let q = sim.stats.quasi_static.clone().unwrap();
         println!(
-            "t = {:5.2} s  wall {:7.2} s  steps {:6}  solves {:5} (LU {:4}, reused {:4}, Richardson it {:5}, solve wall {:6.2} s)  T_max {:6.1} C  torque {:8.2} N m/m  force ({:9.1}, {:9.1}) N/m  heat {:8.2} W/m  beta P {:8.2} W/m  mismatch {:.2e}",
+            "t = {:5.2} s  wall {:7.2} s  steps {:6}  solves {:5} (LU {:4}, reused {:4}, Richardson it {:5}, solve wall {:6.2} s)  T_max {:6.1} C  torque {:8.2} N m/m  force ({:9.1}, {:9.1}) N/m  heat {:8.2} W/m (at the last solve {:8.2})  beta P {:8.2} W/m  mismatch {:.2e}  limits {:?}",
             sim.state.time,
             start.elapsed().as_secs_f64(),
             sim.state.steps,
@@ -50,8 +50,10 @@ fn main() {
             sim.loads.force[0],
             sim.loads.force[1],
             sim.loads.heat,
+            sim.qs.as_ref().unwrap().loads.heat,
             sim.model.beta * sim.loads.power,
-            sim.ledger.mismatch()
+            sim.ledger.mismatch(),
+            sim.stats.limit_counts
         );
     }
     println!("done: wall {:.2} s, warnings {:?}", start.elapsed().as_secs_f64(), sim.stats.warnings);

@@ -20,6 +20,10 @@ pub struct State {
     pub work: ParticleSet,
     pub tool: ParticleSet,
     pub wall: ParticleSet,
+    /// Passive material tracers (quasi-static scheme: a copy of the workpiece at t = 0, advected
+    /// by the interpolated velocity and never shifted; empty for the explicit scheme).
+    #[serde(default)]
+    pub tracer: ParticleSet,
 }
 
 /// Step statistics for the summary.
@@ -72,8 +76,9 @@ impl Simulation {
         case.validate()?;
         let model = Model::from_case(&case);
         let sets = build_sets(&case, &model);
-        let mut state = State { time: 0.0, steps: 0, work: sets.work, tool: sets.tool, wall: sets.wall };
+        let mut state = State { time: 0.0, steps: 0, work: sets.work, tool: sets.tool, wall: sets.wall, tracer: ParticleSet::default() };
         let (loads, qs) = if case.solver.scheme == SchemeKind::QuasiStatic {
+            state.tracer = state.work.clone();
             let mut cache = QsCache::default();
             let l = quasi_static::initialise(&model, &case.solver.quasi_static, &mut state, &mut cache)
                 .map_err(|d| RunError::Unstable { time: 0.0, step: 0, diagnosis: d })?;

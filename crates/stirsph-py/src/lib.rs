@@ -60,13 +60,13 @@ impl Simulation {
 
     fn fields<'py>(&self, py: Python<'py>, set: &str) -> PyResult<Bound<'py, PyDict>> {
         let st = &self.inner.state;
-        // The explicit scheme's particles are their own tracers: the tracer set is empty.
-        let empty = ParticleSet::default();
+        // The explicit scheme's particles are their own tracers: its tracer set is empty. The
+        // quasi-static scheme shifts its particles, so passive tracers carry the mixing picture.
         let s: &ParticleSet = match set {
             "workpiece" => &st.work,
             "tool" => &st.tool,
             "wall" => &st.wall,
-            "tracer" => &empty,
+            "tracer" => &st.tracer,
             other => return Err(PyValueError::new_err(format!("unknown particle set {other:?}; allowed: workpiece, tool, wall, tracer"))),
         };
         let d = PyDict::new(py);

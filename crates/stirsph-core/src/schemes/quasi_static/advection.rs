@@ -21,6 +21,7 @@ pub struct Snapshot {
     pub centre: V2,
     pub x: Vec<V2>,
     pub v: Vec<V2>,
+    /// Plastic heating beta 2 mu D:D (W/m3) of the workpiece (0 on boundaries).
     pub dd: Vec<f64>,
     pub vol: Vec<f64>,
     pub grid: CellGrid,
@@ -46,7 +47,7 @@ impl Snapshot {
         Snapshot { centre, x, v, dd, vol, grid, vmax }
     }
 
-    /// (v, D:D) at a point given relative to the pin centre.
+    /// (v, heating W/m3) at a point given relative to the pin centre.
     pub fn sample(&self, model: &Model, p: V2) -> (V2, f64) {
         let k = model.kernel;
         let per = model.periodic;

@@ -65,6 +65,9 @@ pub struct QsCache {
     /// Loads of the last solve (torque, force, power), heating per volume of each particle.
     pub loads: Loads,
     pub dd: Vec<f64>,
+    /// Plastic heating beta 2 mu D:D (W/m3) and mu of every workpiece particle at the last solve.
+    pub q: Vec<f64>,
+    pub mu_solve: Vec<f64>,
     /// Largest plastic heating rate beta 2 mu D:D / (rho c_p) of the last step (K/s).
     pub heat_rate_max: f64,
 }
@@ -107,7 +110,10 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     cache.stats.richardson_iterations = cache.lin.iterations;
     cache.stats.solve_wall_s += f.report.wall_s;
     cache.stats.last = f.report.clone();
-    cache.snapshot = Some(Snapshot::new(model, centre(model, st.time), [&st.work, &st.tool, &st.wall], &f.dd));
+    let q: Vec<f64> = (0..st.work.len()).map(|a| model.beta * 2.0 * st.work.mu[a] * f.dd[a]).collect();
+    cache.snapshot = Some(Snapshot::new(model, centre(model, st.time), [&st.work, &st.tool, &st.wall], &q));
+    cache.q = q;
+    cache.mu_solve = st.work.mu.clone();
     cache.heat_rate_max = heat_rate_max(model, &st.work, &f.dd);
     cache.dd = f.dd;
     cache.loads = f.loads;
@@ -159,23 +165,34 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     let t1 = t0 + dt;
     let snap = cache.snapshot.take().expect("snapshot");
     let nb = neighbors::build(model, &st.work, &st.tool, &st.wall, false);
-    // Heating of each particle: beta 2 mu(T_a) D:D, D:D from the solve (nodal right after it,
-    // else sampled in the pin's frame where the particle now is).
+    // Heating of each particle: the solve's beta 2 mu D:D (nodal right after the solve; else
+    // sampled in the pin's frame where the particle now is), scaled down by mu(T_a)/mu_solve,a
+    // where the particle has softened since. Sampling the power density, not D:D times the
+    // particle's own mu, keeps the heat consistent with the tool power across the steep
+    // viscosity layer at the pin (a cold particle next to the soft layer would otherwise take
+    // the layer's strain rate at its own, 100x larger, viscosity).
     let c0 = centre(model, t0);
-    let dd: Vec<f64> = if cache.since_solve == 0 {
-        cache.dd.clone()
-    } else {
-        use rayon::prelude::*;
-        st.work.x.par_iter().map(|&x| snap.sample(model, crate::vec2::sub(x, c0)).1).collect()
-    };
     let law = &model.law;
-    let heat_q: Vec<f64> = (0..st.work.len())
-        .map(|a| {
-            let mu = law.mu_at(st.work.temp[a], st.work.strain_rate[a], st.work.x[a]);
-            st.work.mu[a] = mu;
-            model.beta * 2.0 * mu * dd[a]
-        })
-        .collect();
+    let fresh = cache.since_solve == 0;
+    let heat_q: Vec<f64> = {
+        use rayon::prelude::*;
+        let w = &st.work;
+        let (qn, mus) = (&cache.q, &cache.mu_solve);
+        (0..w.len())
+            .into_par_iter()
+            .map(|a| {
+                if fresh {
+                    return qn[a];
+                }
+                let qs = snap.sample(model, crate::vec2::sub(w.x[a], c0)).1;
+                let mu = law.mu_at(w.temp[a], w.strain_rate[a], w.x[a]);
+                qs * (mu / mus[a]).min(1.0)
+            })
+            .collect()
+    };
+    for a in 0..st.work.len() {
+        st.work.mu[a] = law.mu_at(st.work.temp[a], st.work.strain_rate[a], st.work.x[a]);
+    }
     let rc = model.work_thermal.density * model.work_thermal.specific_heat;
     cache.heat_rate_max = heat_q.iter().fold(0.0f64, |m, &q| m.max(q / rc));
     let (heat, loss) = heat::advance_heat(model, &mut st.work, &nb.ww, &heat_q, dt);
@@ -183,6 +200,10 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     let c_mid = centre(model, t0 + 0.5 * dt);
     let v = advection::advect(model, &snap, &mut st.work, dt, c0, c_mid);
     st.work.v = v;
+    if !st.tracer.is_empty() {
+        let v = advection::advect(model, &snap, &mut st.tracer, dt, c0, c_mid);
+        st.tracer.v = v;
+    }
     advection::shift(model, q.shifting, dt, &mut st.work, [(&st.tool, &nb.wt), (&st.wall, &nb.wl)], &nb.ww);
     place_boundaries(model, st, t1);
     {
