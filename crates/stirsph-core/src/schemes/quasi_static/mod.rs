@@ -6,7 +6,8 @@
 //! sub-cycled. The step is bound by advection only.
 //!
 //! One step (`step`):
-//! 1. every `refresh_every` steps: neighbour lists, Picard loop {operators with mu(T, eps_eq),
+//! 1. every `refresh_every` steps, or as soon as some particle's mu(T) has changed by
+//!    `refresh_mu_change` since the last solve: neighbour lists, Picard loop {operators with mu(T, eps_eq),
 //!    assemble, solve (reusing the last LU as preconditioner)}, pressure gauge, loads, heating;
 //!    the solved cloud becomes the snapshot the particles move with;
 //! 2. heat over dt (sub-cycled conduction + plastic heating + losses);
@@ -156,9 +157,25 @@ fn heat_rate_max(model: &Model, work: &crate::particles::ParticleSet, dd: &[f64]
     (0..work.len()).map(|a| model.beta * 2.0 * work.mu[a] * dd[a] / rc).fold(0.0, f64::max)
 }
 
+/// Largest relative change of mu(T, eps_eq) of a workpiece particle since the last solve.
+fn mu_changed(model: &Model, st: &State, cache: &QsCache) -> f64 {
+    use rayon::prelude::*;
+    let w = &st.work;
+    if cache.mu_solve.len() != w.len() {
+        return f64::INFINITY;
+    }
+    (0..w.len())
+        .into_par_iter()
+        .map(|a| {
+            let mu = model.law.mu_at(w.temp[a], w.strain_rate[a], w.x[a]);
+            ((mu - cache.mu_solve[a]) / cache.mu_solve[a]).abs()
+        })
+        .reduce(|| 0.0, f64::max)
+}
+
 /// Advances the state by dt; returns the loads of the step (heat and loss as applied over it).
 pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache, dt: f64) -> Result<Loads, String> {
-    if cache.snapshot.is_none() || cache.since_solve >= q.refresh_every {
+    if cache.snapshot.is_none() || cache.since_solve >= q.refresh_every || mu_changed(model, st, cache) > q.refresh_mu_change {
         refresh(model, q, st, cache)?;
     }
     let t0 = st.time;
