@@ -1,7 +1,7 @@
 //! The paper-validation weld (../shared/cases/paper-validation.md) with the quasi-static scheme,
 //! through the core only; prints progress and timings (not a test).
 //!
-//! cargo run --release --example qs_weld -- DX [END_TIME] [REFRESH_EVERY]
+//! cargo run --release --example qs_weld -- DX [END_TIME] [REFRESH_EVERY] [REFRESH_MU_CHANGE] [REPORT_EVERY]
 use stirsph_core::case::{Case, SchemeKind};
 use stirsph_core::kernel::KernelKind;
 use stirsph_core::Simulation;
@@ -27,12 +27,16 @@ fn main() {
     if let Some(r) = args.get(3) {
         c.solver.quasi_static.refresh_every = r.parse().unwrap();
     }
+    if let Some(r) = args.get(4) {
+        c.solver.quasi_static.refresh_mu_change = r.parse().unwrap();
+    }
+    let report_every: f64 = args.get(5).map(|s| s.parse().unwrap()).unwrap_or(1.0);
     let start = std::time::Instant::now();
     let mut sim = Simulation::new(c).unwrap();
     println!("dx = {dx:e} m: {} workpiece particles, set-up + first solve {:.2} s", sim.state.work.len(), start.elapsed().as_secs_f64());
     let mut t = 0.0;
     while t < end - 1e-12 {
-        t = (t + 1.0).min(end);
+        t = (t + report_every).min(end);
         sim.advance(t, f64::INFINITY).unwrap();
         let q = sim.stats.quasi_static.clone().unwrap();
         println!(

@@ -161,6 +161,11 @@ impl Simulation {
             if self.state.steps >= self.case.solver.max_steps {
                 return self.fail(snapshot, format!("solver.max_steps = {} reached before t = {t_target} s", self.case.solver.max_steps));
             }
+            if let Some(cache) = self.qs.as_mut() {
+                if let Err(d) = quasi_static::prepare(&self.model, &self.case.solver.quasi_static, &mut self.state, cache) {
+                    return self.fail(snapshot, format!("velocity solve failed: {d}"));
+                }
+            }
             let (mut dt, limit) = match &self.qs {
                 Some(cache) => quasi_static::time_step(&self.model, &self.case.solver.quasi_static, cache),
                 None => stable_dt(&self.model, &self.state.work),

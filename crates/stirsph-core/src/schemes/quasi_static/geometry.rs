@@ -99,6 +99,9 @@ pub struct Boundaries<'a> {
     pub walls: Option<WallShape>,
 }
 
+/// Bound of |grad mu| h / mu_a in the full-stress term.
+pub const GRAD_MU_CAP: f64 = 1.0;
+
 fn inv2(m: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
     let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
     let scale_ = 0.25 * (m[0][0].abs() + m[1][1].abs()).powi(2);
@@ -201,6 +204,16 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
                     let mu_mid = (mu_a - 0.5 * dot(gmu, w.x_ab)).clamp(0.5 * mu_a, 2.0 * mu_a);
                     w.c *= mu_mid / mu_a;
                 }
+            }
+            // Cap |grad mu| h at GRAD_MU_CAP mu_a: the non-conservative term E = (grad v)^T grad mu
+            // would otherwise dominate the Laplacian (and make the operator indefinite) on the
+            // soft side of a front where mu jumps by orders of magnitude within one spacing (the
+            // weld's hot layer at the pin: 2e5 next to 2e8 Pa s). V4b has |grad mu| h / mu =
+            // 2 h / r <= 0.52 and is untouched.
+            let gn = norm(gmu);
+            let cap = GRAD_MU_CAP * mu_a / model.h;
+            if gn > cap {
+                gmu = scale(gmu, cap / gn);
             }
             ops.grad_mu = gmu;
             ops

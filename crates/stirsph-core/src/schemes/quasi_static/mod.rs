@@ -157,6 +157,15 @@ fn heat_rate_max(model: &Model, work: &crate::particles::ParticleSet, dd: &[f64]
     (0..work.len()).map(|a| model.beta * 2.0 * work.mu[a] * dd[a] / rc).fold(0.0, f64::max)
 }
 
+/// Re-solves the flow when it is due (called before the time step is chosen, so that the
+/// heating limit sees the heating of the new solve).
+pub fn prepare(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache) -> Result<(), String> {
+    if cache.snapshot.is_none() || cache.since_solve >= q.refresh_every || mu_changed(model, st, cache) > q.refresh_mu_change {
+        refresh(model, q, st, cache)?;
+    }
+    Ok(())
+}
+
 /// Largest relative change of mu(T, eps_eq) of a workpiece particle since the last solve.
 fn mu_changed(model: &Model, st: &State, cache: &QsCache) -> f64 {
     use rayon::prelude::*;
@@ -175,9 +184,7 @@ fn mu_changed(model: &Model, st: &State, cache: &QsCache) -> f64 {
 
 /// Advances the state by dt; returns the loads of the step (heat and loss as applied over it).
 pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache, dt: f64) -> Result<Loads, String> {
-    if cache.snapshot.is_none() || cache.since_solve >= q.refresh_every || mu_changed(model, st, cache) > q.refresh_mu_change {
-        refresh(model, q, st, cache)?;
-    }
+    prepare(model, q, st, cache)?;
     let t0 = st.time;
     let t1 = t0 + dt;
     let snap = cache.snapshot.take().expect("snapshot");
