@@ -33,6 +33,7 @@ def test_unstable_run_exits_3_with_a_diagnosis(tmp_path, capsys):
     naming a particle, and a summary that says so."""
     out = tmp_path / "run"
     rc = main(["run", str(ROOT / "cases/paper-validation.toml"), "--out", str(out), "--quiet",
+               "--set", 'solver.scheme="wcsph-verlet"',
                "--set", "particles.dx=1e-3", "--set", "solver.cfl_viscous=1.0",
                "--set", "solver.cfl_acoustic=1.0", "--set", "solver.cfl_force=1.0",
                "--set", "output.figures=false", "--set", "output.vtu_interval=0"])

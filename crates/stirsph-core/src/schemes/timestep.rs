@@ -14,7 +14,9 @@ use crate::model::Model;
 use crate::particles::ParticleSet;
 use crate::vec2::norm;
 
-pub const LIMITS: [&str; 4] = ["acoustic", "viscous", "thermal", "force"];
+/// The last two are the limits of the quasi-static scheme: "advection" (advection_cfl h / |v|max)
+/// and "heating" (solver.quasi_static.heating_dT_max over the largest heating rate in K/s).
+pub const LIMITS: [&str; 6] = ["acoustic", "viscous", "thermal", "force", "advection", "heating"];
 
 /// Returns (dt, index into LIMITS of the binding limit).
 pub fn stable_dt(model: &Model, work: &ParticleSet) -> (f64, usize) {
