@@ -1,4 +1,4 @@
-"""V4 (Taylor-Couette) of ../shared/cases/verification.md with wcsph-verlet at 2/3 of the default
+"""V4 and V4b (Taylor-Couette, uniform and r^-2 viscosity) of ../shared/cases/verification.md with wcsph-verlet at 2/3 of the default
 resolution (dx = 0.375 mm, 20 particles across the gap; at 15 across the u_theta error is 1.8%),
 through the verification runner.
 
@@ -54,3 +54,39 @@ def test_v4_torque_diagnosis(morris, tmp_path):
     _, _, cleary = runner.run_one(vc, tmp_path / "c", ["particles.dx=5e-4",
                                                      'solver.viscous_form="cleary"'])
     assert cleary["torque"].value < 0.15, cleary["torque"].description
+
+
+@pytest.fixture(scope="module")
+def variable_mu(tmp_path_factory):
+    vc = by_name("taylor-couette-variable-mu")
+    run_dir = tmp_path_factory.mktemp("tcv") / "m"
+    _, summary, metrics = runner.run_one(vc, run_dir, ["particles.dx=5e-4"])
+    assert summary["status"] == "done"
+    return run_dir, metrics
+
+
+@pytest.mark.xfail(strict=True, reason="Laplacian-form viscous operator: grad(mu).(grad v)^T is "
+                   "missing, u_theta follows div(mu grad v) = 0 (33% off), torque 0.6 of exact")
+def test_v4b_within_bounds(variable_mu):
+    """V4b at 15 particles across: the suite's bounds (u_theta L2 < 2%, torque within 3%)."""
+    _, metrics = variable_mu
+    assert metrics["u_theta_l2"].bound == 0.02 and metrics["torque"].bound == 0.03
+    assert metrics["u_theta_l2"].value < 0.02 and metrics["torque"].value < 0.03
+
+
+def test_v4b_follows_the_laplacian_form(variable_mu):
+    """The diagnosis: the SPH profile is the solution of div(mu grad v) = 0 (within 4% at this
+    resolution), not of the full-stress equation."""
+    import numpy as np
+
+    from stirsph.verify.base import read_line, rel_l2
+    from stirsph.verify.cases_annulus import laplacian_form_u
+
+    run_dir, _ = variable_mu
+    line = read_line(run_dir, "radial")
+    cols = line[max(line)]
+    r, u = cols["x_m"], cols["vy_m_s"]
+    inside = (r > R1 * 1.0001) & (r < R2 * 0.9999)
+    err = rel_l2(u[inside], laplacian_form_u(r[inside], R1, R2, 20.0))
+    assert err < 0.04, err
+    assert np.all(np.isfinite(u[inside]))

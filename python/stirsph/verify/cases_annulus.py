@@ -82,4 +82,50 @@ tau_b/rho_b^2) . grad W with a corrected gradient), not in this version."""
         return metrics, panels
 
 
-CASES = [TaylorCouette()]
+
+def laplacian_form_u(r, R1, R2, W):
+    """u_theta of div(mu grad v) = 0 for mu ~ r^-2 (what a Laplacian-form operator solves):
+    u = C1 r^(1 + sqrt 2) + C2 r^(1 - sqrt 2) with u(R1) = W R1, u(R2) = 0."""
+    m1, m2 = 1.0 + np.sqrt(2.0), 1.0 - np.sqrt(2.0)
+    c = np.linalg.solve(np.array([[R1**m1, R1**m2], [R2**m1, R2**m2]]), [W * R1, 0.0])
+    return c[0] * np.asarray(r) ** m1 + c[1] * np.asarray(r) ** m2
+
+
+class TaylorCouetteVariableMu(TaylorCouette):
+    """V4b: mu(r) = mu1 (r/R1)^-2, against u_theta = W r ln(R2/r)/ln(R2/R1) and
+    T' = 2 pi W mu1 R1^2/ln(R2/R1). Bounds: u_theta L2 < 2%, torque within 3%."""
+
+    name, label, title = "taylor-couette-variable-mu", "V4b", "Taylor-Couette, mu ~ r^-2"
+    u_bound, torque_bound = 0.02, 0.03
+    fine_factors = (1.5,)
+    notes = """Settings: as V4 (Morris viscous form, extrapolated wall velocity, gauge equation of
+state, no XSPH), mu(r) = mu1 (r/R1)^-2 by `material.radial_exponent = -2`, run to 4e-6 s.
+
+This case tells a Laplacian-form viscous operator from a full-stress one: where mu varies,
+div(mu (grad v + grad v^T)) has the term grad(mu).(grad v)^T, which both of the scheme's
+forms (Morris, Cleary) leave out (docs/model.md). **Both bounds are missed, by design of the
+operator**: the Morris sum tends to div(mu grad v), whose azimuthal component for
+mu ~ r^-2 gives u'' - u'/r - u/r^2 = 0, i.e. u = C1 r^(1+sqrt 2) + C2 r^(1-sqrt 2), not the
+exact W r ln(R2/r)/ln(R2/R1). The SPH profile follows that Laplacian-form solution (2.4% from
+it at 15 particles across, against 33% from the exact one; tests/test_verify_taylor_couette.py),
+and the torque carries the Laplacian-stress error of V4 besides. Meeting V4b needs a
+full-stress viscous operator."""
+
+    def check_exponent(self, case):
+        if case["material"]["radial_exponent"] != -2.0:
+            raise ValueError("taylor-couette-variable-mu: the exact solution is for mu ~ r^-2")
+
+    def exact_u(self, r, case):
+        self.check_exponent(case)
+        R1, R2, W = self.geometry(case)
+        u, _ = exact.taylor_couette_inverse_square_mu(r, R1, R2, W, case["material"]["viscosity"])
+        return u
+
+    def exact_torque(self, case):
+        R1, R2, W = self.geometry(case)
+        _, t = exact.taylor_couette_inverse_square_mu(np.array([R1]), R1, R2, W,
+                                                      case["material"]["viscosity"])
+        return t
+
+
+CASES = [TaylorCouette(), TaylorCouetteVariableMu()]
