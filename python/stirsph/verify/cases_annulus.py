@@ -75,9 +75,10 @@ tau_b/rho_b^2) . grad W with a corrected gradient), not in this version."""
         panels = [
             Panel("u_theta along the radial line", "r (mm)", "u_theta (m/s)",
                   [Curve(f"t = {max(line):g} s", r * 1e3, u, ue)]),
+            # from the second row: the impulsive start at t = 0 is off the scale
             Panel("torque on the inner cylinder", "t (s)", "T' (N m/m)",
-                  [Curve("", ts["t_s"], ts["torque_N_m_per_m"] * np.sign(W),
-                         np.full_like(ts["t_s"], t_exact))]),
+                  [Curve("", ts["t_s"][1:], ts["torque_N_m_per_m"][1:] * np.sign(W),
+                         np.full_like(ts["t_s"][1:], t_exact))]),
         ]
         return metrics, panels
 

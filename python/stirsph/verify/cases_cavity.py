@@ -22,6 +22,20 @@ class Cavity(VerifyCase):
     name, label, title = "cavity-re100", "V7", "Lid-driven cavity, Re = 100"
     fine_factors = (1.5,)
     order_metric = "max_dev"
+    notes = """Settings: those of V1-V4 (gauge equation of state, no XSPH, no artificial viscosity,
+Morris viscous form with the extrapolated wall velocity, cubic spline, h = 1.3 dx), 50 particles
+across, sound speed from Mach 0.1 of the lid speed (c = 10 m/s), rho = 1, mu = 0.01, to t = 20 s.
+
+**The bound is missed at the default resolution: 0.037 (the v minimum near x = 0.8,
+-0.208 against -0.245, and u near y = 0.73).** At 75 across it is 0.025 (observed order 0.9,
+about the same at t = 10 s and 20 s, so it is converged in time, not disorder growing); first
+order suggests about 110 across to meet 0.02. The error sits where the profiles turn sharply
+(the v minimum next to the downstream wall), which a support of h = 1.3 dx smooths; first order
+rather than second points to the wall treatment (Morris extrapolation at the corners, where
+the inner distance is to the nearest edge only) rather than the kernel, not isolated further.
+The run is stable only since walls that keep their place enter continuity at rest (before,
+the lid's tangential velocity faked a divergence at its ends and drew a particle out through
+the top-right corner at t = 0.15 s)."""
 
     def evaluate(self, run_dir: Path, case: dict):
         U = case["domain"]["top_wall_velocity"]
