@@ -107,8 +107,9 @@ div(mu (grad v + grad v^T)) has the term grad(mu).(grad v)^T, which both of the 
 forms (Morris, Cleary) leave out (docs/model.md). **Both bounds are missed, by design of the
 operator**: the Morris sum tends to div(mu grad v), whose azimuthal component for
 mu ~ r^-2 gives u'' - u'/r - u/r^2 = 0, i.e. u = C1 r^(1+sqrt 2) + C2 r^(1-sqrt 2), not the
-exact W r ln(R2/r)/ln(R2/R1). The SPH profile follows that Laplacian-form solution (2.4% from
-it at 15 particles across, against 33% from the exact one; tests/test_verify_taylor_couette.py),
+exact W r ln(R2/r)/ln(R2/R1). The SPH profile follows that Laplacian-form solution (0.47%
+from it at the default 30 particles across, 2.4% at 15 across, against 32% from the exact one;
+tests/test_verify_taylor_couette.py),
 and the torque carries the Laplacian-stress error of V4 besides. Meeting V4b needs a
 full-stress viscous operator."""
 
