@@ -35,6 +35,7 @@ SETTING_KEYS = (
     "solver.density_variation", "solver.mach_max", "solver.inertia_scaling",
     "solver.cfl_acoustic", "solver.cfl_viscous", "solver.cfl_thermal", "solver.cfl_force",
     "particles.dx", "particles.h_over_dx", "particles.kernel", "domain.kind",
+    "material.viscosity_law", "thermal.walls", "thermal.edges", "thermal.initial",
 )
 SUMMARY_KEYS = ("particles", "steps", "dt_limit", "dt_median_s", "Mach", "Re_scaled",
                 "sound_speed_m_s", "energy_mismatch", "wall_time_s")
