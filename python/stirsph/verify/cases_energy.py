@@ -30,7 +30,12 @@ Gaussian kernel, the timesli-2012-al material, the default Morris viscous form a
 dx = 1 mm for 2 s. The ledger closes to rounding (the heating is derived from the viscous pair
 force itself, docs/model.md). The raw ratio heat / (beta x tool work) over [1, 2] s is 1.0025;
 with the change of the scaled kinetic energy removed 1.0002. T_max reaches 500 C and the scaled
-Reynolds number 455 (a warning): this run checks the bookkeeping, not the weld."""
+Reynolds number 455 (a warning): this run checks the bookkeeping, not the weld. The fine run
+(dx = 0.8 mm) gives 0.0022 for the heat ratio, above the default run's 0.0002, so its "fine
+does better" check fails: this metric measures how steady the window is (the elastic energy of
+the weakly compressible particles and the scaled kinetic energy still swing by a few 0.1% of the
+work), not a discretisation error, and does not converge in dx; both runs are within the
+bound."""
     fine_factors = (1.25,)
     order_metric = "heat_vs_beta_work"
 
