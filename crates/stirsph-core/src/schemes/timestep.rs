@@ -40,8 +40,9 @@ pub fn stable_dt(model: &Model, work: &ParticleSet) -> (f64, usize) {
         if amax > 0.0 { model.cfl_force * (h / amax).sqrt() } else { f64::INFINITY },
     ];
     if !model.flow {
-        // Thermal-only run: only the thermal limit applies.
-        return (dts[2], 2);
+        // Thermal-only run: only the thermal limit applies (none without conduction: one step
+        // to the next output time).
+        return (if dts[2].is_finite() { dts[2] } else { f64::MAX }, 2);
     }
     let mut k = 0;
     for i in 1..4 {
