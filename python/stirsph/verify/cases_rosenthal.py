@@ -20,9 +20,12 @@ class Rosenthal(VerifyCase):
     notes = """Settings: thermal only (`solver.flow = false`), cubic spline, h = 1.3 dx, dx = 1 mm, the
 Gaussian source radius = dx (its difference from a point source is E1(r^2/r_s^2)/(4 pi k d),
 0.1% of the solution at r = 2 dx); face losses 2 h_s (T - T0)/d; adiabatic plate edges. The
-SPH runs slightly warm on the flanks of the cross line (y = 10-20 mm and 40-50 mm), likely
-the adiabatic edges at y = 0 and 60 mm reflecting the tail of the field (not checked with a
-wider plate)."""
+SPH runs slightly warm on the flanks of the cross line (y = 10-20 mm and 40-50 mm), and the
+error hardly changes with dx (1.33% at dx = 1 mm, 1.28% at 0.67 mm: observed order 0.1), so it
+is not discretisation error; the candidates are the adiabatic edges at y = 0 and 60 mm
+(reflecting the tail of the field) and the finite run (the exact solution is the quasi-steady
+state of a source that has always moved); not separated in this version (a wider plate and a
+longer run would)."""
     fine_factors = (1.5,)
     order_metric = "l2"
     bound = 0.03
