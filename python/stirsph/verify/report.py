@@ -57,7 +57,10 @@ def validation_text(runs: Path, figures_rel: str = "validation") -> tuple[str, l
             continue
         d = runs / vc.name
         st = _load(d / "settings.json")
-        out += ["", f"## {vc.label} {vc.title} (`cases/verify/{vc.name}.toml`)", ""]
+        out += ["", f"## {vc.label} {vc.title} (`cases/verify/{vc.case_file.name}`)", ""]
+        if vc.overrides:
+            out += ["Run as the case file with " + ", ".join(f"`{o}`" for o in vc.overrides)
+                    + ".", ""]
         if vc.notes:
             out += [vc.notes.strip(), ""]
         out += ["Settings used:", "", "| key | value |", "|---|---|"]

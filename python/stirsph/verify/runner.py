@@ -89,7 +89,9 @@ def report_text(vc: VerifyCase, case: dict, summary: dict, metrics: dict[str, Me
                 fine: list[dict] | None = None, orders: dict | None = None) -> str:
     ok = all(m.passed for m in metrics.values())
     lines = [f"# {vc.label} {vc.title} (`{vc.name}`)", "",
-             f"Case file: `cases/verify/{vc.name}.toml`. Status of the run: "
+             f"Case file: `cases/verify/{vc.case_file.name}`"
+             + (" with " + ", ".join(f"`{o}`" for o in vc.overrides) if vc.overrides else "")
+             + f". Status of the run: "
              f"{summary.get('status')}. Result: **{'PASS' if ok else 'FAIL'}**.", ""]
     if vc.notes:
         lines += [vc.notes.strip(), ""]
