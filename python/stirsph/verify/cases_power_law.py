@@ -20,11 +20,17 @@ H, G, UMAX = 5.0e-4, 0.2, 2.5e-5
 
 
 def overrides_for(n: float) -> tuple[str, ...]:
-    """K for u_max = 2.5e-5 m/s and the cap 1e3 x the wall viscosity."""
+    """K for u_max = 2.5e-5 m/s and the cap 1e3 x the wall viscosity; for a shear-thickening
+    law (n > 1) also the floor gamma_dot_min = 1e-2 x the wall shear rate, i.e. mu >= 0.1 x
+    (n = 1.5) its wall value, which changes the exact profile only where |y| < 1e-3 H."""
     K = float(exact.power_law_K_for_umax(UMAX, H, G, n))
-    mu_wall = G * H / (G * H / K) ** (1.0 / n)
-    return (f"material.power_law.n={n!r}", f"material.power_law.K={K!r}",
-            f"material.power_law.mu_max={1e3 * mu_wall!r}")
+    gamma_wall = (G * H / K) ** (1.0 / n)
+    mu_wall = G * H / gamma_wall
+    out = (f"material.power_law.n={n!r}", f"material.power_law.K={K!r}",
+           f"material.power_law.mu_max={1e3 * mu_wall!r}")
+    if n > 1:
+        out += (f"material.power_law.gamma_dot_min={1e-2 * gamma_wall!r}",)
+    return out
 
 
 class PowerLaw(VerifyCase):
@@ -38,16 +44,20 @@ velocity; before (raw wall velocity 0 in the velocity gradient) the truncated su
 walls underestimated gamma_dot there, mu was 20% high within a support of the walls and the
 error was 10.3%.
 
-**n = 1.5 misses its bound: the run does not approach the steady profile.** The fluid starts at
-rest, where a shear-thickening law gives mu = K gamma_min^0.5, about 1e-7 Pa s: the start-up is
-almost inviscid. The model's reference viscosity for the sound speed is evaluated at the same
-zero strain rate, so the body-force velocity estimate is 0.19 m/s and c_eff = 1.9 m/s (80 times
-the flow speed it needs); the run is bound by that acoustic limit (470k steps to 4 s) and after
-2-4 s its velocity is noise of a few 1e-6 m/s about a near-zero mean instead of the 2.5e-5 m/s
-profile. Not diagnosed further in this version: the likely causes are the undamped start (no
-physical viscosity to damp the acoustic and particle noise while gamma_dot is small) and the
-reference-viscosity estimate; a start from the Newtonian profile, or a viscosity floor tied to
-the wall value, are the candidates to test."""
+n = 1.5 needs a floor on the viscosity. The fluid starts at rest, where a shear-thickening law
+gives mu = K gamma_min^0.5: with gamma_dot_min = 1e-9 1/s that is 1e-4 of the wall viscosity,
+and the start-up is almost inviscid. The model's reference viscosity for the sound speed is
+evaluated at the same zero strain rate, so the body-force velocity estimate is 0.19 m/s and
+c_eff = 1.9 m/s (the run is bound by that acoustic limit: 470k steps to 4 s at 20 across), and
+after 2-4 s the velocity is noise of a few 1e-6 m/s about a near-zero mean instead of the
+2.5e-5 m/s profile: L2 error 1.02. Measured at 10 across with the floor gamma_dot_min = c x the
+wall shear rate: mu floor 1e-3 x wall (c = 1e-6): L2 0.56; mu floor 0.1 x wall (c = 1e-2):
+0.95%, in 1181 steps. **The case therefore runs with gamma_dot_min = 1e-2 x the wall shear rate**
+(it changes the exact profile only where |y| < 1e-3 H, by less than 1e-9 of u_max), the
+counterpart of the cap verification.md prescribes for n = 0.5; without such a floor the
+explicit scheme does not get the shear-thickening start-up from rest (why an undamped,
+near-inviscid start does not settle was not isolated: acoustic and particle noise with no
+viscosity to damp them is the candidate)."""
     order_metric = "l2"
     fine_factors = (2.0,)
 
