@@ -35,6 +35,7 @@ SETTING_KEYS = (
     "solver.density_variation", "solver.mach_max", "solver.inertia_scaling",
     "solver.cfl_acoustic", "solver.cfl_viscous", "solver.cfl_thermal", "solver.cfl_force",
     "particles.dx", "particles.h_over_dx", "particles.kernel", "domain.kind",
+    "material.viscosity_law", "thermal.walls", "thermal.edges", "thermal.initial",
 )
 SUMMARY_KEYS = ("particles", "steps", "dt_limit", "dt_median_s", "Mach", "Re_scaled",
                 "sound_speed_m_s", "energy_mismatch", "wall_time_s")
@@ -88,7 +89,9 @@ def report_text(vc: VerifyCase, case: dict, summary: dict, metrics: dict[str, Me
                 fine: list[dict] | None = None, orders: dict | None = None) -> str:
     ok = all(m.passed for m in metrics.values())
     lines = [f"# {vc.label} {vc.title} (`{vc.name}`)", "",
-             f"Case file: `cases/verify/{vc.name}.toml`. Status of the run: "
+             f"Case file: `cases/verify/{vc.case_file.name}`"
+             + (" with " + ", ".join(f"`{o}`" for o in vc.overrides) if vc.overrides else "")
+             + f". Status of the run: "
              f"{summary.get('status')}. Result: **{'PASS' if ok else 'FAIL'}**.", ""]
     if vc.notes:
         lines += [vc.notes.strip(), ""]
