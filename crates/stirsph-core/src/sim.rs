@@ -90,6 +90,9 @@ impl Simulation {
         let mu_min = state.work.mu.iter().cloned().fold(f64::INFINITY, f64::min);
         let stats = Stats { t_max: max_temp(&state.work), mu_min, ..Default::default() };
         let mut sim = Simulation { case, model, state, ledger, stats, loads, last_dt: 0.0, last_limit: 0, qs };
+        if sim.qs.is_some() && sim.model.tool_thermal.is_some() {
+            sim.stats.warnings.push("tool.thermal = \"conducting\" is not coupled in the quasi-static scheme: the pin is adiabatic".into());
+        }
         sim.sync_qs_stats();
         sim.check_regime();
         Ok(sim)
