@@ -65,7 +65,7 @@ pub fn sample(sim: &Simulation, points: &[V2]) -> Vec<[f64; 5]> {
 
 /// Solves the symmetric 3x3 system m x = b by Cramer's rule; None when it is near singular
 /// (relative to the scale of its diagonal).
-fn solve3(m: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
+pub fn solve3(m: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
     let det = |a: [[f64; 3]; 3]| {
         a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
     };

@@ -9,6 +9,7 @@
 //! Particle shifting (Skillen et al. 2013, Fickian form): dr_a = -C h |v_a| dt grad C_a with
 //! grad C_a = sum_b V_b grad_a W_ab over every set (walls and pin included, so particles are kept
 //! off them), capped at 0.1 dx per step; the temperature follows, T_a += dr_a . grad T_a.
+use crate::probe::solve3;
 use rayon::prelude::*;
 
 use crate::model::Model;
@@ -82,24 +83,6 @@ impl Snapshot {
         }
         ([out[0], out[1]], out[2].max(0.0))
     }
-}
-
-fn solve3(m: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
-    let det = |a: [[f64; 3]; 3]| a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0]) + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
-    let d = det(m);
-    let s = m[0][0] * m[1][1] * m[2][2];
-    if !(d.abs() > 1e-6 * s.abs()) {
-        return None;
-    }
-    let mut x = [0.0; 3];
-    for c in 0..3 {
-        let mut a = m;
-        for r in 0..3 {
-            a[r][c] = b[r];
-        }
-        x[c] = det(a) / d;
-    }
-    Some(x)
 }
 
 /// Moves the workpiece by the midpoint rule; `c0`, `c_mid`, `c1`: pin centre at t, t + dt/2,
