@@ -273,7 +273,7 @@ impl Simulation {
             self.set_warning("scaled Reynolds", format!("scaled Reynolds number {re:.3e} (s rho U L / mu_min) exceeds solver.warn_reynolds = {warn_re}: inertia is no longer negligible (lower solver.inertia_scaling)"));
         }
         let mach = self.model.mach();
-        if mach > self.case.solver.warn_mach {
+        if self.qs.is_none() && mach > self.case.solver.warn_mach {
             self.set_warning("Mach", format!("Mach number {mach:.3} exceeds solver.warn_mach = {}", self.case.solver.warn_mach));
         }
         let tmax_c = self.stats.t_max - CELSIUS_TO_KELVIN;
@@ -290,7 +290,11 @@ impl Simulation {
     }
 
     /// Largest scaled Reynolds number of the run so far, s rho U L / mu_min.
+    /// 0 for the quasi-static scheme, which has no inertia.
     pub fn reynolds_max(&self) -> f64 {
+        if self.qs.is_some() {
+            return 0.0;
+        }
         self.model.reynolds(self.stats.mu_min.min(self.model.mu_ref))
     }
 

@@ -26,6 +26,31 @@ fn vec2_array<'py>(py: Python<'py>, v: &[[f64; 2]]) -> Bound<'py, PyAny> {
     Array2::from_shape_vec((v.len(), 2), flat).expect("shape").into_pyarray(py).into_any()
 }
 
+/// A serde_json value as plain Python objects (dict, list, float, int, str, bool, None).
+fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use pyo3::IntoPyObjectExt;
+    Ok(match v {
+        serde_json::Value::Null => py.None().into_bound(py),
+        serde_json::Value::Bool(b) => b.into_bound_py_any(py)?,
+        serde_json::Value::Number(n) => match n.as_i64() {
+            Some(i) => i.into_bound_py_any(py)?,
+            None => n.as_f64().unwrap_or(f64::NAN).into_bound_py_any(py)?,
+        },
+        serde_json::Value::String(s) => s.into_bound_py_any(py)?,
+        serde_json::Value::Array(a) => {
+            let items: PyResult<Vec<_>> = a.iter().map(|x| json_to_py(py, x)).collect();
+            pyo3::types::PyList::new(py, items?)?.into_any()
+        }
+        serde_json::Value::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
 #[pyclass(module = "stirsph._core", unsendable)]
 struct Simulation {
     inner: CoreSim,
@@ -139,7 +164,7 @@ impl Simulation {
         d.set_item("dt_median_s", median)?;
         d.set_item("inertia_scaling", s.model.s)?;
         d.set_item("Re_scaled", s.reynolds_max())?;
-        d.set_item("Re_scaled_at_T0", s.model.reynolds(s.model.mu_ref))?;
+        d.set_item("Re_scaled_at_T0", if s.qs.is_some() { 0.0 } else { s.model.reynolds(s.model.mu_ref) })?;
         d.set_item("Mach", s.model.mach())?;
         d.set_item("sound_speed_m_s", s.model.eos.c2.sqrt())?;
         d.set_item("wave_speed_m_s", s.model.c_eff)?;
@@ -151,6 +176,10 @@ impl Simulation {
         d.set_item("T_max_C", st.t_max - CELSIUS_TO_KELVIN)?;
         d.set_item("energy_mismatch", s.ledger.mismatch())?;
         d.set_item("warnings", st.warnings.clone())?;
+        if let Some(q) = &st.quasi_static {
+            let value = serde_json::to_value(q).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+            d.set_item("quasi_static", json_to_py(py, &value)?)?;
+        }
         let prof = PyDict::new(py);
         let p = &st.profile;
         for (k, v) in [("reorder", p.reorder_s), ("integrate", p.integrate_s), ("neighbors", p.neighbors_s), ("viscosity", p.viscosity_s), ("rates", p.rates_s)] {
