@@ -17,7 +17,18 @@ import numpy as np
 from .. import io as sio
 
 #: The repository's cases/verify folder.
-CASES_DIR = Path(__file__).resolve().parents[3] / "cases" / "verify"
+def _cases_dir() -> Path:
+    """The verification case files: the repository's ``cases/verify`` next to the sources (an
+    editable install or a checkout on the path), else ``cases/verify`` under the current directory
+    (``pip install .`` then ``stirsph verify`` in the checkout). The wheel does not carry them."""
+    here = Path(__file__).resolve().parent
+    for candidate in (here.parents[2] / "cases" / "verify", Path.cwd() / "cases" / "verify"):
+        if (candidate / "couette.toml").is_file():
+            return candidate
+    return here.parents[2] / "cases" / "verify"
+
+
+CASES_DIR = _cases_dir()
 
 
 @dataclasses.dataclass

@@ -18,7 +18,10 @@ from .. import io as sio
 from .registry import CASES
 from .runner import CONVERGENCE_JSON, VERIFY_JSON
 
-DOCS = Path(__file__).resolve().parents[3] / "docs"
+# The repository's docs/ next to the sources (a checkout), else docs/ under the current directory
+# (an installed package run from the checkout).
+_REPO_DOCS = Path(__file__).resolve().parents[3] / "docs"
+DOCS = _REPO_DOCS if _REPO_DOCS.is_dir() else Path.cwd() / "docs"
 
 
 def _load(path: Path) -> dict:
