@@ -209,10 +209,6 @@ pub struct Material {
     pub linear_temperature: LinearTemperatureParams,
     pub sheppard_wright: SheppardWrightParams,
     pub power_law: PowerLawParams,
-    /// Annulus with the constant law: mu = viscosity (r / tool.radius)^radial_exponent about the
-    /// pin centre (verification V4b); 0: uniform.
-    #[serde(default)]
-    pub radial_exponent: f64,
     /// Thermal properties of the second material of a box (x < domain.interface_x).
     #[serde(default)]
     pub second: SecondMaterial,

@@ -72,8 +72,6 @@ pub struct Model {
     pub initial: InitialField,
     /// Moving Gaussian line source (None when its power is 0).
     pub source: Option<crate::case::Source>,
-    /// mu x (r / pin radius)^radial_exponent about the pin centre (annulus, constant law; V4b).
-    pub radial_exponent: f64,
 }
 
 /// The initial temperature field (K).
@@ -180,10 +178,7 @@ impl Model {
             ),
         };
         let eps_guess = if l_ref > 0.0 { (u_ref0 / l_ref).max(1e-12) } else { 1.0 };
-        let mut mu_ref = law.mu_upper_bound(t0, eps_guess);
-        if d.kind == DomainKind::Annulus && m.radial_exponent != 0.0 {
-            mu_ref *= (d.outer_radius / t.radius).powf(m.radial_exponent).max(1.0);
-        }
+        let mu_ref = law.mu_upper_bound(t0, eps_guess);
         // A body-force-driven channel: the Poiseuille centre velocity F W^2 / (8 nu).
         let u_body = body_force[0].abs() * l_ref * l_ref * rho0 / (8.0 * mu_ref);
         let u_ref = u_ref0.max(u_body).max(1e-12);
@@ -254,7 +249,6 @@ impl Model {
                 ThermalWalls::Fixed => Some(case.thermal.wall_t_c + CELSIUS_TO_KELVIN),
             },
             loss_edges: case.thermal.edges,
-            radial_exponent: if d.kind == DomainKind::Annulus && m.viscosity_law == crate::case::ViscosityLawKind::Constant { m.radial_exponent } else { 0.0 },
             source: if case.source.power != 0.0 { Some(case.source.clone()) } else { None },
             initial: InitialField {
                 kind: case.thermal.initial,

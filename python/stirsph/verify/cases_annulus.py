@@ -100,7 +100,7 @@ class TaylorCouetteVariableMu(TaylorCouette):
     u_bound, torque_bound = 0.02, 0.03
     fine_factors = (1.5,)
     notes = """Settings: as V4 (Morris viscous form, extrapolated wall velocity, gauge equation of
-state, no XSPH), mu(r) = mu1 (r/R1)^-2 by `material.radial_exponent = -2`, run to 4e-6 s.
+state, no XSPH), mu(r) = mu1 (r/R1)^-2 by the `radial-power` law (`[material.radial_power]`), run to 4e-6 s.
 
 This case tells a Laplacian-form viscous operator from a full-stress one: where mu varies,
 div(mu (grad v + grad v^T)) has the term grad(mu).(grad v)^T, which both of the scheme's
@@ -114,19 +114,20 @@ and the torque carries the Laplacian-stress error of V4 besides. Meeting V4b nee
 full-stress viscous operator."""
 
     def check_exponent(self, case):
-        if case["material"]["radial_exponent"] != -2.0:
-            raise ValueError("taylor-couette-variable-mu: the exact solution is for mu ~ r^-2")
+        rp = case["material"]["radial_power"]
+        if case["material"]["viscosity_law"] != "radial-power" or rp["exponent"] != -2.0 or rp["r1"] != case["tool"]["radius"]:
+            raise ValueError("taylor-couette-variable-mu: the exact solution is for mu = mu1 (r/R1)^-2")
 
     def exact_u(self, r, case):
         self.check_exponent(case)
         R1, R2, W = self.geometry(case)
-        u, _ = exact.taylor_couette_inverse_square_mu(r, R1, R2, W, case["material"]["viscosity"])
+        u, _ = exact.taylor_couette_inverse_square_mu(r, R1, R2, W, case["material"]["radial_power"]["mu1"])
         return u
 
     def exact_torque(self, case):
         R1, R2, W = self.geometry(case)
         _, t = exact.taylor_couette_inverse_square_mu(np.array([R1]), R1, R2, W,
-                                                      case["material"]["viscosity"])
+                                                      case["material"]["radial_power"]["mu1"])
         return t
 
 

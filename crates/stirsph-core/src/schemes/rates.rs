@@ -167,13 +167,6 @@ pub fn update_viscosity(model: &Model, work: &mut ParticleSet, tool: &ParticleSe
     work.mu.par_iter_mut().zip(work.temp.par_iter().zip(work.strain_rate.par_iter())).zip(work.x.par_iter()).for_each(|((mu, (&t, &e)), &x)| {
         *mu = law.mu_at(t, e, x);
     });
-    if let (Some(pin), true) = (model.pin, model.radial_exponent != 0.0) {
-        // V4b: a radially varying viscosity about the (fixed) pin centre.
-        let (c, r1, p) = (pin.motion.centre0, pin.radius, model.radial_exponent);
-        work.mu.par_iter_mut().zip(work.x.par_iter()).for_each(|(mu, x)| {
-            *mu *= (norm(sub(*x, c)) / r1).powf(p);
-        });
-    }
 }
 
 /// Evaluates every rate at the current state and stores it in the sets' `drho`, `acc`, `dtemp`
