@@ -23,7 +23,11 @@ fn main() {
     c.solver.scheme = SchemeKind::QuasiStatic;
     c.solver.end_time = end;
     c.particles.dx = dx;
-    c.particles.kernel = KernelKind::Gaussian;
+    c.particles.kernel = match std::env::var("STIRSPH_KERNEL").as_deref() {
+        Ok("cubic-spline") => KernelKind::CubicSpline,
+        Ok("wendland-c2") => KernelKind::WendlandC2,
+        _ => KernelKind::Gaussian,
+    };
     if let Some(r) = args.get(3) {
         c.solver.quasi_static.refresh_every = r.parse().unwrap();
     }
