@@ -65,4 +65,5 @@ fn main() {
         );
     }
     println!("done: wall {:.2} s, warnings {:?}", start.elapsed().as_secs_f64(), sim.stats.warnings);
+    println!("profile: {:?}", sim.stats.quasi_static.as_ref().unwrap().profile);
 }

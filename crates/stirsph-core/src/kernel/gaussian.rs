@@ -48,7 +48,7 @@ pub fn sigma(dim: usize) -> f64 {
 /// Dimensionless shape exp(-q^2) for q < 3, 0 beyond.
 pub fn w(q: f64) -> f64 {
     if q < SUPPORT_Q {
-        (-q * q).exp()
+        exp_neg(q * q)
     } else {
         0.0
     }
@@ -62,10 +62,33 @@ pub fn dw_dq(q: f64) -> f64 {
 /// d(shape)/dq / q = -2 exp(-q^2), finite at q = 0 (-2).
 pub fn dw_dq_over_q(q: f64) -> f64 {
     if q < SUPPORT_Q {
-        -2.0 * (-q * q).exp()
+        -2.0 * exp_neg(q * q)
     } else {
         0.0
     }
+}
+
+/// Table step of [`exp_neg`]: exp(-x) is tabulated at x = k / TABLE_PER_UNIT.
+const TABLE_PER_UNIT: f64 = 64.0;
+const TABLE_LEN: usize = (SUPPORT_Q * SUPPORT_Q * TABLE_PER_UNIT) as usize + 2;
+
+static EXP_TABLE: std::sync::LazyLock<Vec<f64>> =
+    std::sync::LazyLock::new(|| (0..TABLE_LEN).map(|k| (-(k as f64) / TABLE_PER_UNIT).exp()).collect());
+
+/// exp(-x) for 0 <= x < SUPPORT_Q^2 (the kernel's q^2), as exp(-k/64) exp(-d) with k = floor(64 x)
+/// from a table and d = x - k/64 in [0, 1/64) by its Taylor polynomial to d^6 (truncation
+/// below 5e-17 relative): equal to `f64::exp` to rounding (tested: 3e-16 relative), a few times
+/// cheaper. Falls back to `f64::exp` outside the table.
+#[inline]
+pub fn exp_neg(x: f64) -> f64 {
+    let u = x * TABLE_PER_UNIT;
+    if !(u >= 0.0 && u < (TABLE_LEN - 1) as f64) {
+        return (-x).exp();
+    }
+    let k = u as usize;
+    let d = x - k as f64 / TABLE_PER_UNIT;
+    let p = 1.0 - d * (1.0 - d * (0.5 - d * (1.0 / 6.0 - d * (1.0 / 24.0 - d * (1.0 / 120.0 - d * (1.0 / 720.0))))));
+    EXP_TABLE[k] * p
 }
 
 #[cfg(test)]
@@ -88,6 +111,18 @@ mod tests {
             (erf3 - ERF_3).abs() < 1e-14,
             "quadrature {erf3} vs constant {ERF_3}"
         );
+    }
+
+    #[test]
+    fn exp_neg_equals_exp_to_rounding() {
+        let mut worst: f64 = 0.0;
+        for i in 0..200_000 {
+            let x = 9.2 * i as f64 / 200_000.0;
+            let e = (-x).exp();
+            worst = worst.max(((exp_neg(x) - e) / e).abs());
+        }
+        assert!(worst < 1e-15, "worst relative error {worst:e}");
+        assert_eq!(exp_neg(20.0), (-20.0f64).exp());
     }
 
     #[test]

@@ -176,7 +176,7 @@ impl Kernel {
         let q = r * self.inv_h;
         match self.kind {
             KernelKind::Gaussian => {
-                let e = (-q * q).exp();
+                let e = gaussian::exp_neg(q * q);
                 (self.alpha * e, self.alpha_f * (-2.0 * e))
             }
             k => (self.alpha * k.shape(q), self.alpha_f * k.shape_dq_over_q(q)),

@@ -2,7 +2,14 @@
 //! (the flow is nearly steady in the frame that translates with the tool): a snapshot holds the
 //! solved cloud (workpiece, tool and wall particles, positions relative to the pin centre at the
 //! solve) and is sampled by first-order moving least squares (exact for linear fields, also at
-//! the one-sided support next to the pin), the same fit as `probe.rs`.
+//! the one-sided support next to the pin), the same fit as `probe.rs`. The fit's weights are
+//! Wendland C2 with the run's h (support 2h) whatever the run's kernel: sampling is an
+//! interpolation of the solved field, not part of the discretisation, and a compact polynomial
+//! weight costs a fifth of the 3h Gaussian (21 instead of 49 points, no exponential). The fit is
+//! made once per solve at the nodes of two grids (`grid_field.rs`): spacing dx/4 in a box of
+//! half-width R + 10 h around the pin, where the shear layer is, and dx/2 elsewhere; particles
+//! read the field by bilinear interpolation (the difference to fitting at each particle is
+//! measured in `tests.rs`).
 //!
 //! Advection is the explicit midpoint rule (RK2), x^(n+1) = x^n + dt v(x^n + dt/2 v(x^n), t + dt/2):
 //! around the pin a first-order step would spiral particles outwards by O(dtheta^2) per step.
@@ -12,6 +19,9 @@
 use crate::probe::solve3;
 use rayon::prelude::*;
 
+use super::grid_field::GridField;
+use super::pair_weights::PairWeights;
+use crate::kernel::{Kernel, KernelKind};
 use crate::model::Model;
 use crate::neighbors::{CellGrid, NeighborList};
 use crate::particles::ParticleSet;
@@ -27,7 +37,18 @@ pub struct Snapshot {
     pub vol: Vec<f64>,
     pub grid: CellGrid,
     pub vmax: f64,
+    /// Weight of the moving-least-squares fit (Wendland C2, the run's h).
+    pub weight: Kernel,
+    /// The fit at grid nodes: fine around the pin (if any), coarse over everything.
+    pub fine: Option<GridField>,
+    pub coarse: Option<GridField>,
 }
+
+/// Grid spacings over dx: around the pin, and elsewhere.
+pub const FINE_SPACING_OVER_DX: f64 = 0.25;
+pub const COARSE_SPACING_OVER_DX: f64 = 0.5;
+/// Half-width of the fine box beyond the pin radius, over h.
+pub const FINE_MARGIN_OVER_H: f64 = 10.0;
 
 impl Snapshot {
     pub fn new(model: &Model, centre: V2, sets: [&ParticleSet; 3], dd_work: &[f64]) -> Snapshot {
@@ -44,13 +65,49 @@ impl Snapshot {
                 }
             }
         }
-        let grid = CellGrid::build(&x, model.kernel.support_radius(), model.periodic);
-        Snapshot { centre, x, v, dd, vol, grid, vmax }
+        let weight = Kernel::new(KernelKind::WendlandC2, 2, model.h);
+        let grid = CellGrid::build(&x, weight.support_radius(), model.periodic);
+        let mut snap = Snapshot { centre, x, v, dd, vol, grid, vmax, weight, fine: None, coarse: None };
+        if !snap.x.is_empty() {
+            let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+            for p in &snap.x {
+                for c in 0..2 {
+                    lo[c] = lo[c].min(p[c]);
+                    hi[c] = hi[c].max(p[c]);
+                }
+            }
+            let fit = |p: V2| {
+                let (v, q) = snap.sample_mls(model, p);
+                [v[0], v[1], q]
+            };
+            let coarse = GridField::build(lo, hi, COARSE_SPACING_OVER_DX * model.dx, model.periodic, fit);
+            let fine = model.pin.map(|pin| {
+                let half = pin.radius + FINE_MARGIN_OVER_H * model.h;
+                let (flo, fhi) = ([(-half).max(lo[0]), (-half).max(lo[1])], [half.min(hi[0]), half.min(hi[1])]);
+                GridField::build(flo, fhi, FINE_SPACING_OVER_DX * model.dx, crate::neighbors::Periodicity::none(), fit)
+            });
+            snap.fine = fine;
+            snap.coarse = Some(coarse);
+        }
+        snap
+    }
+
+    /// The field at `p` (relative to the pin centre at the solve): bilinear on the grids.
+    pub fn sample(&self, model: &Model, p: V2) -> (V2, f64) {
+        let p = model.periodic.wrap(p);
+        let g = match (&self.fine, &self.coarse) {
+            (Some(f), _) if f.contains(p) => f,
+            (_, Some(c)) => c,
+            _ => return self.sample_mls(model, p),
+        };
+        let s = g.sample(p);
+        ([s[0], s[1]], s[2])
     }
 
     /// (v, heating W/m3) at a point given relative to the pin centre.
-    pub fn sample(&self, model: &Model, p: V2) -> (V2, f64) {
-        let k = model.kernel;
+    /// The moving-least-squares fit of the snapshot's field at `p` (relative to the pin centre).
+    pub fn sample_mls(&self, model: &Model, p: V2) -> (V2, f64) {
+        let k = self.weight;
         let per = model.periodic;
         let r2max = k.support_radius().powi(2);
         let mut m = [[0.0; 3]; 3];
@@ -85,69 +142,69 @@ impl Snapshot {
     }
 }
 
-/// Moves the workpiece by the midpoint rule; `c0`, `c_mid`, `c1`: pin centre at t, t + dt/2,
-/// t + dt. Returns the midpoint velocity of every particle.
-pub fn advect(model: &Model, snap: &Snapshot, work: &mut ParticleSet, dt: f64, c0: V2, c_mid: V2) -> Vec<V2> {
-    let shift = sub(snap.centre, c0);
-    let shift_mid = sub(snap.centre, c_mid);
-    let res: Vec<(V2, V2)> = work
+/// First stage of the midpoint rule: the snapshot's velocity and heating at every position
+/// `x` (pin centre at `c0`, the start of the step).
+pub fn sample_all(model: &Model, snap: &Snapshot, x: &[V2], c0: V2) -> Vec<(V2, f64)> {
+    x.par_iter().map(|&x| snap.sample(model, sub(x, c0))).collect()
+}
+
+/// Moves the particles by the midpoint rule x += dt v(x + dt/2 v1, t + dt/2), with `v1` the first
+/// stage (`sample_all`) and `c_mid` the pin centre at t + dt/2. Returns the midpoint velocity of
+/// every particle.
+pub fn advect(model: &Model, snap: &Snapshot, set: &mut ParticleSet, dt: f64, first: &[(V2, f64)], c_mid: V2) -> Vec<V2> {
+    let res: Vec<(V2, V2)> = set
         .x
         .par_iter()
-        .map(|&x| {
-            let (v1, _) = snap.sample(model, add(sub(x, snap.centre), shift));
+        .zip(first.par_iter())
+        .map(|(&x, &(v1, _))| {
             let xm = add(x, scale(v1, 0.5 * dt));
-            let (v2, _) = snap.sample(model, add(sub(xm, snap.centre), shift_mid));
+            let (v2, _) = snap.sample(model, sub(xm, c_mid));
             (model.periodic.wrap(add(x, scale(v2, dt))), v2)
         })
         .collect();
     let mut vs = Vec::with_capacity(res.len());
     for (i, (x, v)) in res.into_iter().enumerate() {
-        work.x[i] = x;
+        set.x[i] = x;
         vs.push(v);
     }
     vs
 }
 
-/// Particle shifting with the temperature correction; lists from the start of the step.
-pub fn shift(model: &Model, coef: f64, dt: f64, work: &mut ParticleSet, others: [(&ParticleSet, &NeighborList); 2], ww: &NeighborList) {
-    if coef <= 0.0 {
-        return;
-    }
-    let k = model.kernel;
+/// Particle shifting with the temperature correction, planned at the start-of-step positions
+/// (after heat, before advection): dr_a = -C h |v_a| dt grad C_a (capped at 0.1 dx), with v_a the
+/// first-stage velocity, and dT_a = dr_a . grad T_a, grad T_a = sum_b fv_ab x_ab (T_b - T_a).
+/// Returns (dr_a, dT_a), applied by `apply_shift` after the advection.
+pub fn plan_shift(model: &Model, coef: f64, dt: f64, work: &ParticleSet, w: &PairWeights, ww: &NeighborList, first: &[(V2, f64)]) -> Vec<(V2, f64)> {
     let per = model.periodic;
     let h = model.h;
     let cap = 0.1 * model.dx;
-    let w: &ParticleSet = work;
-    let res: Vec<(V2, f64)> = (0..w.len())
+    (0..work.len())
         .into_par_iter()
         .map(|a| {
-            let xa = w.x[a];
-            let mut gc = [0.0; 2];
+            if coef <= 0.0 {
+                return ([0.0; 2], 0.0);
+            }
+            let xa = work.x[a];
             let mut gt = [0.0; 2];
-            for &b in ww.row(a) {
+            let lo = ww.offsets[a] as usize;
+            for (&b, &f) in ww.row(a).iter().zip(&w.fv[lo..]) {
                 let b = b as usize;
-                let x_ab = per.min_image(sub(xa, w.x[b]));
-                let g = scale(x_ab, k.f_over_r(norm(x_ab)) * w.mass[b] / w.rho[b]);
-                gc = add(gc, g);
-                gt = add(gt, scale(g, w.temp[b] - w.temp[a]));
+                let x_ab = per.min_image(sub(xa, work.x[b]));
+                gt = add(gt, scale(x_ab, f * (work.temp[b] - work.temp[a])));
             }
-            for (s, l) in others.iter() {
-                for &b in l.row(a) {
-                    let b = b as usize;
-                    let x_ab = per.min_image(sub(xa, s.x[b]));
-                    gc = add(gc, scale(x_ab, k.f_over_r(norm(x_ab)) * s.mass[b] / s.rho[b]));
-                }
-            }
-            let mut dr = scale(gc, -coef * h * norm(w.v[a]) * dt);
+            let mut dr = scale(w.grad_c[a], -coef * h * norm(first[a].0) * dt);
             let len = norm(dr);
             if len > cap {
                 dr = scale(dr, cap / len);
             }
             (dr, dot(dr, gt))
         })
-        .collect();
-    for (a, (dr, dt_)) in res.into_iter().enumerate() {
-        work.x[a] = per.wrap(add(work.x[a], dr));
-        work.temp[a] += dt_;
+        .collect()
+}
+
+pub fn apply_shift(model: &Model, work: &mut ParticleSet, plan: &[(V2, f64)]) {
+    for (a, &(dr, dtemp)) in plan.iter().enumerate() {
+        work.x[a] = model.periodic.wrap(add(work.x[a], dr));
+        work.temp[a] += dtemp;
     }
 }

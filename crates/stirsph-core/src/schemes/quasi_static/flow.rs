@@ -41,6 +41,10 @@ pub struct SolveReport {
     pub torque_arm_a: f64,
     pub torque_arm_wall: f64,
     pub wall_s: f64,
+    /// Parts of wall_s: operator weights, assembly and strain rates; linear solves; loads.
+    pub operators_s: f64,
+    pub linear_solve_s: f64,
+    pub loads_s: f64,
 }
 
 /// Per-particle results of a solve that the step needs.
@@ -68,6 +72,7 @@ pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet
         let reuse = q.reuse_factorisation;
         let t1 = std::time::Instant::now();
         let (x, res) = lin.solve(sys.n, &sys.triplets, &sys.rhs, reuse)?;
+        report.linear_solve_s += t1.elapsed().as_secs_f64();
         if std::env::var_os("STIRSPH_QS_TIMING").is_some() {
             eprintln!("ops+assembly {:.3} s, solve {:.3} s, residual {res:.2e}", (t1 - start).as_secs_f64(), t1.elapsed().as_secs_f64());
         }
@@ -111,11 +116,14 @@ pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet
     work.mu = mu;
 
     let dd: Vec<f64> = (0..n).into_par_iter().map(|a| d_double_dot(velocity_gradient(&ops[a], a, &work.v))).collect();
+    let t_l = std::time::Instant::now();
     let loads = loads(model, work, &ops, bd, &dd);
+    report.loads_s = t_l.elapsed().as_secs_f64();
     report.torque_lab = loads.1[0];
     report.torque_arm_a = loads.1[1];
     report.torque_arm_wall = loads.1[2];
     report.wall_s = start.elapsed().as_secs_f64();
+    report.operators_s = report.wall_s - report.linear_solve_s - report.loads_s;
     Ok(FlowField { dd, loads: loads.0, report })
 }
 

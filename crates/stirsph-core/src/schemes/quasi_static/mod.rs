@@ -20,7 +20,9 @@ pub mod advection;
 pub mod assembly;
 pub mod flow;
 pub mod geometry;
+pub mod grid_field;
 pub mod heat;
+pub mod pair_weights;
 pub mod solver;
 
 #[cfg(test)]
@@ -31,7 +33,7 @@ use serde::{Deserialize, Serialize};
 use crate::case::QuasiStatic;
 use crate::model::Model;
 use crate::neighbors::CellGrid;
-use crate::schemes::neighbors;
+use crate::schemes::neighbors::{self, NeighborCache, SKIN_FRACTION};
 use crate::schemes::rates::Loads;
 use crate::sim::State;
 use crate::vec2::{add, scale};
@@ -54,6 +56,25 @@ pub struct QsStats {
     pub richardson_iterations: u64,
     pub solve_wall_s: f64,
     pub last: SolveReport,
+    /// Wall time per part of the scheme (s), summed over the run.
+    pub profile: QsProfile,
+}
+
+/// Wall time of the parts of the scheme (s). `operators_s` includes the Picard loop's operator
+/// weights, assembly and strain rates; `linear_solve_s` the factorisations and Krylov solves.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct QsProfile {
+    pub solve_neighbours_s: f64,
+    pub operators_s: f64,
+    pub linear_solve_s: f64,
+    pub loads_s: f64,
+    pub snapshot_s: f64,
+    pub step_neighbours_s: f64,
+    pub sampling_s: f64,
+    pub heat_s: f64,
+    pub advection_s: f64,
+    pub shifting_s: f64,
+    pub step_neighbour_builds: u64,
 }
 
 /// Scheme state that is not part of the physical state (rebuilt after a restore).
@@ -71,6 +92,8 @@ pub struct QsCache {
     pub mu_solve: Vec<f64>,
     /// Largest plastic heating rate beta 2 mu D:D / (rho c_p) of the last step (K/s).
     pub heat_rate_max: f64,
+    /// Lists of the advection steps (heat, shifting), kept with a Verlet skin.
+    pub step_lists: Option<NeighborCache>,
 }
 
 fn centre(model: &Model, t: f64) -> [f64; 2] {
@@ -92,8 +115,13 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
             cache.lin.last_x = x;
         }
         cache.lin.invalidate();
+        if let Some(c) = cache.step_lists.as_mut() {
+            c.invalidate();
+        }
     }
+    let t_nb = std::time::Instant::now();
     let nb = neighbors::build(model, &st.work, &st.tool, &st.wall, false);
+    cache.stats.profile.solve_neighbours_s += t_nb.elapsed().as_secs_f64();
     let time = st.time;
     let f = {
         let State { work, tool, wall, .. } = st;
@@ -110,7 +138,11 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     cache.stats.reused_solves = cache.lin.reused;
     cache.stats.richardson_iterations = cache.lin.iterations;
     cache.stats.solve_wall_s += f.report.wall_s;
+    cache.stats.profile.operators_s += f.report.operators_s;
+    cache.stats.profile.linear_solve_s += f.report.linear_solve_s;
+    cache.stats.profile.loads_s += f.report.loads_s;
     cache.stats.last = f.report.clone();
+    let t_snap = std::time::Instant::now();
     let q: Vec<f64> = (0..st.work.len()).map(|a| model.beta * 2.0 * st.work.mu[a] * f.dd[a]).collect();
     cache.snapshot = Some(Snapshot::new(model, centre(model, st.time), [&st.work, &st.tool, &st.wall], &q));
     cache.q = q;
@@ -118,6 +150,7 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     cache.heat_rate_max = heat_rate_max(model, &st.work, &f.dd);
     cache.dd = f.dd;
     cache.loads = f.loads;
+    cache.stats.profile.snapshot_s += t_snap.elapsed().as_secs_f64();
     cache.since_solve = 0;
     Ok(f.loads)
 }
@@ -188,14 +221,28 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     let t0 = st.time;
     let t1 = t0 + dt;
     let snap = cache.snapshot.take().expect("snapshot");
-    let nb = neighbors::build(model, &st.work, &st.tool, &st.wall, false);
+    let clock = std::time::Instant::now;
+    let t_nb = clock();
+    let mut lists = cache.step_lists.take().unwrap_or_else(|| NeighborCache::new(SKIN_FRACTION));
+    let before = lists.builds;
+    lists.get(model, &st.work, &st.tool, &st.wall, false);
+    cache.stats.profile.step_neighbour_builds += lists.builds - before;
+    let nb = lists.get(model, &st.work, &st.tool, &st.wall, false);
+    cache.stats.profile.step_neighbours_s += t_nb.elapsed().as_secs_f64();
+    // First stage of the midpoint rule and the heating of each particle, sampled together at the
+    // start of the step in the pin's frame.
+    let t_s = clock();
+    let c0 = centre(model, t0);
+    let first = advection::sample_all(model, &snap, &st.work.x, c0);
+    let first_tracer = if st.tracer.is_empty() { Vec::new() } else { advection::sample_all(model, &snap, &st.tracer.x, c0) };
+    cache.stats.profile.sampling_s += t_s.elapsed().as_secs_f64();
     // Heating of each particle: the solve's beta 2 mu D:D (nodal right after the solve; else
     // sampled in the pin's frame where the particle now is), scaled down by mu(T_a)/mu_solve,a
     // where the particle has softened since. Sampling the power density, not D:D times the
     // particle's own mu, keeps the heat consistent with the tool power across the steep
     // viscosity layer at the pin (a cold particle next to the soft layer would otherwise take
     // the layer's strain rate at its own, 100x larger, viscosity).
-    let c0 = centre(model, t0);
+    let t_h = clock();
     let law = &model.law;
     let fresh = cache.since_solve == 0;
     let heat_q: Vec<f64> = {
@@ -208,9 +255,8 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
                 if fresh {
                     return qn[a];
                 }
-                let qs = snap.sample(model, crate::vec2::sub(w.x[a], c0)).1;
                 let mu = law.mu_at(w.temp[a], w.strain_rate[a], w.x[a]);
-                qs * (mu / mus[a]).min(1.0)
+                first[a].1 * (mu / mus[a]).min(1.0)
             })
             .collect()
     };
@@ -219,16 +265,24 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     }
     let rc = model.work_thermal.density * model.work_thermal.specific_heat;
     cache.heat_rate_max = heat_q.iter().fold(0.0f64, |m, &q| m.max(q / rc));
-    let (heat, loss) = heat::advance_heat(model, &mut st.work, &nb.ww, &heat_q, dt);
+    let weights = pair_weights::pair_weights(model, &st.work, [&st.tool, &st.wall], nb);
+    let (heat, loss) = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, &heat_q, dt);
+    cache.stats.profile.heat_s += t_h.elapsed().as_secs_f64();
+    let t_sh = clock();
+    let shift = advection::plan_shift(model, q.shifting, dt, &st.work, &weights, &nb.ww, &first);
+    cache.stats.profile.shifting_s += t_sh.elapsed().as_secs_f64();
     // Advection, shifting.
+    let t_a = clock();
     let c_mid = centre(model, t0 + 0.5 * dt);
-    let v = advection::advect(model, &snap, &mut st.work, dt, c0, c_mid);
+    let v = advection::advect(model, &snap, &mut st.work, dt, &first, c_mid);
     st.work.v = v;
     if !st.tracer.is_empty() {
-        let v = advection::advect(model, &snap, &mut st.tracer, dt, c0, c_mid);
+        let v = advection::advect(model, &snap, &mut st.tracer, dt, &first_tracer, c_mid);
         st.tracer.v = v;
     }
-    advection::shift(model, q.shifting, dt, &mut st.work, [(&st.tool, &nb.wt), (&st.wall, &nb.wl)], &nb.ww);
+    cache.stats.profile.advection_s += t_a.elapsed().as_secs_f64();
+    advection::apply_shift(model, &mut st.work, &shift);
+    cache.step_lists = Some(lists);
     place_boundaries(model, st, t1);
     {
         let l = &mut st.wall;

@@ -247,3 +247,35 @@ fn heated_couette_against_finite_differences() {
     // Closes to the temperature correction of particle shifting (measured 1.0e-6).
     assert!(sim.ledger.mismatch().abs() < 1e-4, "ledger {}", sim.ledger.mismatch());
 }
+
+/// Largest |grid-sampled - fitted| velocity over the workpiece particles (each moved by a
+/// fraction of dx, so that the points are not the lattice's), relative to the largest speed.
+fn sampling_error(sim: &Simulation) -> f64 {
+    let cache = sim.qs.as_ref().unwrap();
+    let snap = cache.snapshot.as_ref().unwrap();
+    let c = snap.centre;
+    let dx = sim.model.dx;
+    let mut e: f64 = 0.0;
+    for (i, x) in sim.state.work.x.iter().enumerate() {
+        let p = [x[0] - c[0] + 0.37 * dx * ((i % 7) as f64 / 7.0), x[1] - c[1] + 0.29 * dx * ((i % 5) as f64 / 5.0)];
+        let (vg, _) = snap.sample(&sim.model, p);
+        let (vm, _) = snap.sample_mls(&sim.model, p);
+        e = e.max(norm([vg[0] - vm[0], vg[1] - vm[1]]));
+    }
+    e / snap.vmax
+}
+
+#[test]
+fn grid_sampling_matches_the_fit() {
+    // V4 (smooth shear flow) and the weld's first solve (mu from 2e8 Pa s at 25 C, a sharp layer
+    // at the pin): measured 1.6e-3 and 2.0e-3 with the fine grid at dx/4 (4.7e-4 and 5.8e-4 at
+    // dx/8: the error is the bilinear interpolation's, second order in the spacing).
+    let v4 = sampling_error(&Simulation::new(annulus(5e-4, ViscousOperator::FullStress)).unwrap());
+    let mut c = default_case();
+    c.solver.scheme = SchemeKind::QuasiStatic;
+    c.particles.dx = 5e-4;
+    let weld = sampling_error(&Simulation::new(c).unwrap());
+    eprintln!("grid sampling vs fit: V4 {v4:.3e}, weld {weld:.3e} of max |v|");
+    assert!(v4 < 3e-3, "V4 {v4}");
+    assert!(weld < 3e-3, "weld {weld}");
+}
