@@ -118,6 +118,7 @@ pub struct QuasiStatic {
     pub picard_tol: f64,
     pub picard_max: u64,
     pub advection_cfl: f64,
+    pub advection_angle_max: f64,
     #[serde(rename = "heating_dT_max")]
     pub heating_dt_max: f64,
     pub shifting: f64,
@@ -378,6 +379,7 @@ impl Case {
         require(q.picard_max >= 1, "solver.quasi_static.picard_max", q.picard_max as f64, "allowed integer >= 1 (unit -)")?;
         require(q.picard_tol > 0.0, "solver.quasi_static.picard_tol", q.picard_tol, "allowed > 0 (unit -)")?;
         require(q.advection_cfl > 0.0 && q.advection_cfl <= 1.0, "solver.quasi_static.advection_cfl", q.advection_cfl, "allowed in (0, 1] (unit -)")?;
+        require(q.advection_angle_max > 0.0 && q.advection_angle_max <= 0.5, "solver.quasi_static.advection_angle_max", q.advection_angle_max, "allowed in (0, 0.5] (unit rad)")?;
         require(q.heating_dt_max > 0.0, "solver.quasi_static.heating_dT_max", q.heating_dt_max, "allowed > 0 (unit K)")?;
         require(q.shifting >= 0.0, "solver.quasi_static.shifting", q.shifting, "allowed >= 0 (unit -)")?;
         require(q.pressure_stabilisation > 0.0, "solver.quasi_static.pressure_stabilisation", q.pressure_stabilisation, "allowed > 0 (unit -)")?;

@@ -131,7 +131,7 @@ impl Simulation {
             let q = &self.case.solver.quasi_static;
             return vec![
                 format!("every {} steps: neighbour search, Picard loop on mu(T, eps_eq) around the sparse Stokes solve (faer LU, reused as preconditioner), pressure gauge, loads, heating", q.refresh_every),
-                "time step: advection_cfl h / |v|max".into(),
+                "time step: min(advection_cfl h / |v|max, advection_angle_max / |omega|, heating_dT_max / max heating rate)".into(),
                 "heat: sub-cycled conduction + plastic heating beta 2 mu D:D + losses".into(),
                 "advection: midpoint rule in the solved field carried with the pin; particle shifting".into(),
                 "move tool particles by the motion program (eq 54); translate walls".into(),

@@ -173,10 +173,16 @@ fn place_boundaries(model: &Model, st: &mut State, t: f64) {
 }
 
 /// The time step and the index into `timestep::LIMITS` of the limit that binds: advection
-/// (advection_cfl h / |v|max of the last solve) or heating (heating_dT_max / max heating rate).
+/// (advection_cfl h / |v|max of the last solve, and advection_angle_max / |omega| with a rotating
+/// pin) or heating (heating_dT_max / max heating rate).
 pub fn time_step(model: &Model, q: &QuasiStatic, cache: &QsCache) -> (f64, usize) {
     let vmax = cache.snapshot.as_ref().map(|s| s.vmax).unwrap_or(0.0);
-    let adv = if vmax > 0.0 { q.advection_cfl * model.h / vmax } else { f64::INFINITY };
+    let mut adv = if vmax > 0.0 { q.advection_cfl * model.h / vmax } else { f64::INFINITY };
+    if let Some(pin) = model.pin {
+        if pin.motion.omega != 0.0 {
+            adv = adv.min(q.advection_angle_max / pin.motion.omega.abs());
+        }
+    }
     let heat = if cache.heat_rate_max > 0.0 { q.heating_dt_max / cache.heat_rate_max } else { f64::INFINITY };
     if heat < adv {
         (heat, 5)
