@@ -300,7 +300,17 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     cache.since_solve += 1;
     st.time = t1;
     st.steps += 1;
+    // Between solves the field is frozen and the material softens: its dissipation is the
+    // solve's with each particle's mu(T) (the heating above), and so is the power the tool
+    // supplies to it (for the frozen field, power = dissipation). Torque, force and power are
+    // scaled by the same ratio, so that the ledger's work stays consistent with the heat.
     let mut loads = cache.loads;
+    if cache.loads.heat > 0.0 && !fresh {
+        let r = (heat / cache.loads.heat).min(1.0);
+        loads.power *= r;
+        loads.torque *= r;
+        loads.force = scale(loads.force, r);
+    }
     loads.heat = heat;
     loads.loss = loss;
     Ok(loads)
