@@ -375,7 +375,7 @@ impl Case {
         require(s.xsph >= 0.0 && s.xsph <= 1.0, "solver.xsph", s.xsph, "allowed in [0, 1] (unit -)")?;
         let q = &s.quasi_static;
         require(q.refresh_every >= 1, "solver.quasi_static.refresh_every", q.refresh_every as f64, "allowed integer >= 1 (unit -)")?;
-        require(q.refresh_mu_change > 0.0, "solver.quasi_static.refresh_mu_change", q.refresh_mu_change, "allowed > 0 (unit -)")?;
+        require(q.refresh_mu_change >= 0.0, "solver.quasi_static.refresh_mu_change", q.refresh_mu_change, "allowed >= 0, 0 switches the trigger off (unit -)")?;
         require(q.picard_max >= 1, "solver.quasi_static.picard_max", q.picard_max as f64, "allowed integer >= 1 (unit -)")?;
         require(q.picard_tol > 0.0, "solver.quasi_static.picard_tol", q.picard_tol, "allowed > 0 (unit -)")?;
         require(q.advection_cfl > 0.0 && q.advection_cfl <= 1.0, "solver.quasi_static.advection_cfl", q.advection_cfl, "allowed in (0, 1] (unit -)")?;

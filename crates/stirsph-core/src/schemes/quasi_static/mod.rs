@@ -6,8 +6,8 @@
 //! sub-cycled. The step is bound by advection only.
 //!
 //! One step (`step`):
-//! 1. every `refresh_every` steps, or as soon as some particle's mu(T) has changed by
-//!    `refresh_mu_change` since the last solve: neighbour lists, Picard loop {operators with mu(T, eps_eq),
+//! 1. every `refresh_every` steps, or (if `refresh_mu_change` > 0) as soon as some particle's
+//!    mu(T) has changed by `refresh_mu_change` since the last solve: neighbour lists, Picard loop {operators with mu(T, eps_eq),
 //!    assemble, solve (reusing the last LU as preconditioner)}, pressure gauge, loads, heating;
 //!    the solved cloud becomes the snapshot the particles move with;
 //! 2. heat over dt (sub-cycled conduction + plastic heating + losses);
@@ -199,7 +199,7 @@ fn heat_rate_max(model: &Model, work: &crate::particles::ParticleSet, dd: &[f64]
 /// Re-solves the flow when it is due (called before the time step is chosen, so that the
 /// heating limit sees the heating of the new solve).
 pub fn prepare(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache) -> Result<(), String> {
-    if cache.snapshot.is_none() || cache.since_solve >= q.refresh_every || mu_changed(model, st, cache) > q.refresh_mu_change {
+    if cache.snapshot.is_none() || cache.since_solve >= q.refresh_every || (q.refresh_mu_change > 0.0 && mu_changed(model, st, cache) > q.refresh_mu_change) {
         refresh(model, q, st, cache)?;
     }
     Ok(())
