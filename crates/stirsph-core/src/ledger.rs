@@ -19,7 +19,7 @@ pub struct Ledger {
     /// Stored heat at t = 0 and now, relative to T0 (J/m).
     pub stored0_j: f64,
     pub stored_j: f64,
-    /// Kinetic energy of the scaled system (J/m).
+    /// Kinetic energy of the scaled system (J/m); 0 for the quasi-static scheme.
     pub kinetic_j: f64,
 }
 
@@ -38,7 +38,12 @@ pub fn stored_heat(model: &Model, st: &State) -> f64 {
     e
 }
 
+/// Kinetic energy of the scaled system, s/2 sum m v^2; zero for a scheme without inertia (the
+/// quasi-static scheme: the tool's work goes into dissipation at once, none is stored as motion).
 pub fn kinetic_energy(model: &Model, st: &State) -> f64 {
+    if !model.inertia {
+        return 0.0;
+    }
     0.5 * model.s * st.work.mass.iter().zip(&st.work.v).map(|(m, v)| m * dot(*v, *v)).sum::<f64>()
 }
 

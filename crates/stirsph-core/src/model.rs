@@ -2,7 +2,7 @@
 //! speed, equation of state, materials, boundaries and the reference scales of the flow.
 use serde::{Deserialize, Serialize};
 
-use crate::case::{BoundaryVelocity, Case, DomainKind, InitialTemperature, LossEdges, ThermalWalls, ToolThermal, CELSIUS_TO_KELVIN};
+use crate::case::{BoundaryVelocity, Case, DomainKind, InitialTemperature, LossEdges, SchemeKind, ThermalWalls, ToolThermal, CELSIUS_TO_KELVIN};
 use crate::domain::WallShape;
 use crate::kernel::Kernel;
 use crate::material::{Thermal, ViscosityLaw};
@@ -64,6 +64,9 @@ pub struct Model {
     pub cfl_force: f64,
     /// false: thermal-only run (particles fixed, only the energy equation integrated).
     pub flow: bool,
+    /// Whether the scheme carries inertia (wcsph-verlet). The quasi-static scheme has none: its
+    /// particle velocities are the solved creeping flow, and they store no kinetic energy.
+    pub inertia: bool,
     /// Second material of a box: particles that start at x < interface_x carry it.
     pub second: Option<(f64, Thermal)>,
     /// Temperature (K) of fixed (Dirichlet) walls; None: adiabatic walls.
@@ -238,6 +241,7 @@ impl Model {
             cfl_thermal: case.solver.cfl_thermal,
             cfl_force: case.solver.cfl_force,
             flow: case.solver.flow,
+            inertia: case.solver.scheme != SchemeKind::QuasiStatic,
             second: if d.kind == DomainKind::Box && d.interface_x > 0.0 {
                 let m2 = &m.second;
                 Some((d.interface_x, Thermal { density: m2.density, specific_heat: m2.specific_heat, conductivity: m2.conductivity }))

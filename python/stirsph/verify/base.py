@@ -68,8 +68,13 @@ class Panel:
 class VerifyCase:
     """A verification case. Subclasses set the class attributes and implement :meth:`evaluate`."""
 
-    #: Case name: the file cases/verify/<name>.toml and the folder runs/verify/<name>/.
+    #: Entry name: the folder runs/verify/<name>/ and, unless ``base`` is set, the case file
+    #: cases/verify/<name>.toml.
     name: str = ""
+    #: The case file cases/verify/<base>.toml when an entry runs another entry's case with
+    #: ``overrides`` (e.g. the ``-qs`` entries: the same physical set-up with the quasi-static
+    #: scheme); empty: the entry's own name.
+    base: str = ""
     #: Label in verification.md (V1, V4b, ...).
     label: str = ""
     title: str = ""
@@ -85,11 +90,16 @@ class VerifyCase:
 
     @property
     def case_file(self) -> Path:
-        return CASES_DIR / f"{self.name}.toml"
+        return CASES_DIR / f"{self.base or self.name}.toml"
 
     def evaluate(self, run_dir: Path, case: dict) -> tuple[dict[str, Metric], list[Panel]]:
         """The metrics of a finished run in ``run_dir`` and the panels of its figure."""
         raise NotImplementedError
+
+
+#: The override of the ``-qs`` entries: V4, V4b and V8 run with both schemes (issue #3), the
+#: quasi-static one on the explicit entry's own case file, with the scheme's defaults.
+QUASI_STATIC = ('solver.scheme="quasi-static"',)
 
 
 # ---- helpers the case modules share -------------------------------------------------------------

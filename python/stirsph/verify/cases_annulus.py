@@ -1,4 +1,5 @@
-"""V4 (Taylor-Couette): rotating tool particles, curved walls and the torque diagnostic, against
+"""V4 and V4b (Taylor-Couette), each with both schemes (the ``-qs`` entries run the same case
+files with the quasi-static scheme). V4: rotating tool particles, curved walls and the torque diagnostic, against
 u_theta = A r + B / r and T' = 4 pi mu W R1^2 R2^2 / (R2^2 - R1^2).
 
 Metrics: relative L2 error of u_theta over the interior points of the ``radial`` line (the end
@@ -14,7 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from . import exact
-from .base import Curve, Metric, Panel, VerifyCase, read_line, read_timeseries, rel_l2
+from .base import (QUASI_STATIC, Curve, Metric, Panel, VerifyCase, read_line, read_timeseries,
+                   rel_l2)
 
 
 class TaylorCouette(VerifyCase):
@@ -36,7 +38,8 @@ angular momentum, the full stress) the same run gives u_theta within 0.32% and t
 0.898 of the exact one, the lattice factor of Cleary's fourth-moment form (0.86-0.93 of the
 viscosity, docs/model.md). Neither form meets 2%: that needs a full-stress operator with a
 second-moment-accurate normalisation (e.g. the stress form sum m_b (tau_a/rho_a^2 +
-tau_b/rho_b^2) . grad W with a corrected gradient), not in this version."""
+tau_b/rho_b^2) . grad W with a corrected gradient), not in this version. The quasi-static
+scheme's solve meets both bounds (`taylor-couette-qs`)."""
     order_metric = "u_theta_l2"
     fine_factors = (1.5,)
     u_bound, torque_bound = 0.01, 0.02
@@ -111,7 +114,7 @@ exact W r ln(R2/r)/ln(R2/R1). The SPH profile follows that Laplacian-form soluti
 from it at the default 30 particles across, 2.4% at 15 across, against 32% from the exact one;
 tests/test_verify_taylor_couette.py),
 and the torque carries the Laplacian-stress error of V4 besides. Meeting V4b needs a
-full-stress viscous operator."""
+full-stress viscous operator; the quasi-static scheme has one (`taylor-couette-variable-mu-qs`)."""
 
     def check_exponent(self, case):
         rp = case["material"]["radial_power"]
@@ -131,4 +134,53 @@ full-stress viscous operator."""
         return t
 
 
-CASES = [TaylorCouette(), TaylorCouetteVariableMu()]
+class TaylorCouetteQS(TaylorCouette):
+    """V4 with the quasi-static scheme: cases/verify/taylor-couette.toml with
+    solver.scheme = "quasi-static"; the metrics and bounds of V4."""
+
+    name, base = "taylor-couette-qs", "taylor-couette"
+    title = "Taylor-Couette, quasi-static scheme"
+    overrides = QUASI_STATIC
+    notes = """Settings: V4's case file unchanged (end time 1e-6 s and its output schedule included) with
+`solver.scheme = "quasi-static"` and that scheme's defaults (full-stress operator, pressure
+stabilisation 0.5, Morris-extrapolated wall velocity, a re-solve every 5 steps); the file's
+explicit-scheme keys (gauge equation of state, XSPH) do not apply. Without inertia the steady
+state is the one solve at t = 0. The step is bound by advection (0.2 h / |v|max = 1.3 ms), so
+each 1e-7 s output interval is one step: 10 steps, 2 solves, 1 LU; the particles move 2e-4 dx.
+
+u_theta is measured as for V4, on the `radial` line at the end time: 0.90% at the default
+dx = 0.25 mm, close to the 1% bound. The solved field is better: 0.31% on the same line at
+t = 0 (0.30% particle-weighted, `quasi_static/tests.rs`). After a step a particle carries the
+velocity it was advected with, the first-order moving-least-squares sample of the solved cloud
+(`advection.rs`), whose support next to the pin takes in the tool particles' rigid velocity:
+at the first sample (r = 2.75 mm) the error grows from -0.44% to -1.8% of W R1, while away from
+the pin (r > R1 + 3 dx) the line error is 0.26-0.27% either way. At dx = 0.375 mm the line
+gives 0.90% for the solved field and 2.3% after a step, so the test suite runs this entry at
+the default dx with two steps (tests/test_verify_quasi_static.py). That sample is also the
+velocity the weld's particles are advected with next to the pin.
+
+The torque is +0.18% (bound 2%). The fine run (dx = 0.167 mm) gives +0.35%, docs/model.md
++0.40% at 0.125 mm: the torque error is small but does not fall with dx, so the fine run's
+"does better" check fails while both runs are more than five times inside the bound. (The
+torque moves 0.85% per 0.01 mm of R1, verification.md; +0.4% is what an effective wall 0.005 mm
+outside R1 would give. Where the offset comes from was not isolated.)"""
+
+
+class TaylorCouetteVariableMuQS(TaylorCouetteVariableMu):
+    """V4b with the quasi-static scheme: cases/verify/taylor-couette-variable-mu.toml with
+    solver.scheme = "quasi-static"; the metrics and bounds of V4b."""
+
+    name, base = "taylor-couette-variable-mu-qs", "taylor-couette-variable-mu"
+    title = "Taylor-Couette, mu ~ r^-2, quasi-static scheme"
+    overrides = QUASI_STATIC
+    notes = """Settings: V4b's case file unchanged (to 4e-6 s: 20 steps, 4 solves, 1 LU) with
+`solver.scheme = "quasi-static"` and its defaults, as V4 with the quasi-static scheme. Its default
+full-stress operator carries grad(mu).(grad v)^T, which both explicit forms leave out, so this
+entry meets the bounds the explicit one misses: u_theta 0.56% on the line (the solved field
+0.067% particle-weighted, `quasi_static/tests.rs`; the difference is the sampling next to the
+pin after a step, described under V4 with the quasi-static scheme), torque +1.5% (bound 3%),
++1.2% at the fine dx = 0.167 mm. With `solver.quasi_static.viscous_operator = "laplacian"`
+u_theta is 34% off (docs/model.md)."""
+
+
+CASES = [TaylorCouette(), TaylorCouetteQS(), TaylorCouetteVariableMu(), TaylorCouetteVariableMuQS()]

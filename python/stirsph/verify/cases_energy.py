@@ -9,6 +9,9 @@ identity only at steady state; with the explicit scheme's inertia scaling s (4e8
 kinetic energy of the scaled system, s/2 sum m v^2, still swings by about 1% of the work over
 the window, so that part, which is not heat at steady state, is taken out; the raw ratio is
 quoted in the description (1.011 at the reduced size of the test, 1.0025 at the default).
+
+``energy-balance-qs`` runs the same case file with the quasi-static scheme: no inertia, so the
+kinetic energy is zero (the ledger reports 0) and the ratio is the raw heat / (beta x work).
 """
 
 from __future__ import annotations
@@ -18,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .base import Curve, Metric, Panel, VerifyCase, read_timeseries
+from .base import QUASI_STATIC, Curve, Metric, Panel, VerifyCase, read_timeseries
 
 BOUND = 0.01
 
@@ -48,18 +51,53 @@ bound."""
         dw = ts["work_J_per_m"][-1] - ts["work_J_per_m"][i]
         dk = ts["kinetic_J_per_m"][-1] - ts["kinetic_J_per_m"][i]
         ratio = dh / (beta * (dw - dk))
+        if case["solver"]["scheme"] == "quasi-static":
+            # No inertia: the ledger's kinetic energy is 0 and the ratio is the raw one.
+            what = "|heat / (beta x tool work) - 1| (no kinetic energy: quasi-static)"
+        else:
+            what = "|heat / (beta x (tool work - kinetic energy change)) - 1|"
         metrics = {
             "mismatch": Metric(abs(summary["energy_mismatch"]), BOUND,
                                "|stored - stored0 - (heat - loss)| / heat over the run"),
             "heat_vs_beta_work": Metric(
                 abs(ratio - 1.0), BOUND,
-                f"|heat / (beta x (tool work - kinetic energy change)) - 1| over t in "
-                f"[{t[i]:g}, {t[-1]:g}] s (ratio {ratio:.5f}; raw heat / (beta x work) "
-                f"{dh / (beta * dw):.5f})"),
+                f"{what} over t in [{t[i]:g}, {t[-1]:g}] s (ratio {ratio:.5f}; raw heat / "
+                f"(beta x work) {dh / (beta * dw):.5f})"),
         }
         panels = [Panel("heat rate against beta x tool power", "t (s)", "W/m",
                         [Curve("", t, ts["heat_W_per_m"], beta * ts["power_W_per_m"])])]
         return metrics, panels
 
 
-CASES = [EnergyBalance()]
+class EnergyBalanceQS(EnergyBalance):
+    """V8 with the quasi-static scheme: cases/verify/energy-balance.toml with
+    solver.scheme = "quasi-static"; the metrics and bounds of V8 (the kinetic energy is zero:
+    the scheme has no inertia)."""
+
+    name, base = "energy-balance-qs", "energy-balance"
+    title = "Energy balance of a weld, quasi-static scheme"
+    overrides = QUASI_STATIC
+    notes = """Settings: V8's case file unchanged (dx = 1 mm, Gaussian kernel, timesli-2012-al, 2 s) with
+`solver.scheme = "quasi-static"` and its defaults; the file's inertia scaling and equation of
+state are explicit-scheme keys and do not apply. The scheme has no inertia, so the ledger's
+kinetic energy is zero and the second check is the raw heat / (beta x tool work) over [1, 2] s.
+695 steps (all bound by the heating limit, 10 K per step), 157 solves, 35 LUs.
+
+**The heat check is missed: heat = 0.657 x beta x tool work (0.798 at the fine dx = 0.8 mm).**
+The heating is beta 2 mu D:D of the solved field's corrected velocity gradient, the power is the
+torque and force of the tool pairs; they agree only to the discretisation error of D:D next to
+the pin, which at this resolution (R1 = 2.5 dx, Gaussian support 3.9 dx) is large. It is there
+before anything heats up: the first solve, at uniform cold mu, gives heat / (beta x power) =
+0.671 at dx = 1 mm, 0.918 at 0.5 mm and 0.982 at 0.25 mm (0.638 at 1.25 mm, 0.883 at 0.625 mm:
+tests/test_verify_quasi_static.py), and in V4 it is -1.7% at dx = 0.25 mm (docs/model.md). It
+is not the heating transient, a stale field between re-solves or shifting: over [1, 2] s the
+ratio is 0.657, about its value at the first solve, and 0.683 with shifting off. The explicit scheme meets this check because its
+heating is derived from the viscous pair force itself; the quasi-static one would need a heating
+consistent with its discrete operator, or dx well below R1 / 10.
+
+The ledger closes within the bound (mismatch 4.0e-3; 1.2e-3 at dx = 0.8 mm). It is not
+rounding: the residual is the temperature correction of particle shifting (T += dr . grad T,
+not conservative); with `solver.quasi_static.shifting = 0` the same run closes to -3.8e-16."""
+
+
+CASES = [EnergyBalance(), EnergyBalanceQS()]

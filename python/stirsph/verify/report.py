@@ -44,7 +44,9 @@ def validation_text(runs: Path, figures_rel: str = "validation") -> tuple[str, l
            "`runs/verify/` (`stirsph verify`); the cases are those of "
            "`../shared/cases/verification.md`. Do not edit by hand.", "",
            "Every case runs with `wcsph-verlet` (the explicit scheme; the thermal cases V5 and V6 "
-           "with `solver.flow = false`). A metric named `METRIC@dx=DX` is a `--fine` run; it "
+           "with `solver.flow = false`), and V4, V4b and V8 also with `quasi-static`: the "
+           "entries named `*-qs` run the same case file with `solver.scheme = \"quasi-static\"` "
+           "and the same metrics and bounds. A metric named `METRIC@dx=DX` is a `--fine` run; it "
            "passes when under the bound and under the default run's value (or both are below "
            "1% of the bound). Where a bound is missed, the case's section says why.", "",
            "| case | metric | value | bound | passed |", "|---|---|---|---|---|"]

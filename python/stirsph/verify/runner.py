@@ -39,6 +39,21 @@ SETTING_KEYS = (
 )
 SUMMARY_KEYS = ("particles", "steps", "dt_limit", "dt_median_s", "Mach", "Re_scaled",
                 "sound_speed_m_s", "energy_mismatch", "wall_time_s")
+#: The same for a quasi-static run: the keys that scheme uses (it has no sound speed, inertia
+#: scaling, viscous or acoustic step limit; its boundaries and sub-cycled heat use
+#: solver.boundary_velocity and solver.cfl_thermal) and its solve counters.
+QS_SETTING_KEYS = (
+    "solver.scheme", "solver.flow", "solver.boundary_velocity", "solver.cfl_thermal",
+    *(f"solver.quasi_static.{k}" for k in (
+        "viscous_operator", "pressure_stabilisation", "refresh_every", "refresh_mu_change",
+        "picard_tol", "picard_max", "advection_cfl", "heating_dT_max", "shifting",
+        "reuse_factorisation")),
+    "particles.dx", "particles.h_over_dx", "particles.kernel", "domain.kind",
+    "material.viscosity_law", "thermal.walls", "thermal.edges", "thermal.initial",
+)
+QS_SUMMARY_KEYS = ("particles", "steps", "dt_limit", "dt_median_s", "quasi_static.solves",
+                   "quasi_static.factorisations", "quasi_static.solve_wall_s",
+                   "energy_mismatch", "wall_time_s")
 
 
 def _get(case: dict, dotted: str):
@@ -50,8 +65,19 @@ def _get(case: dict, dotted: str):
     return node
 
 
+def _quasi_static(case: dict) -> bool:
+    return _get(case, "solver.scheme") == "quasi-static"
+
+
 def settings(case: dict) -> dict:
-    return {k: _get(case, k) for k in SETTING_KEYS if _get(case, k) is not None}
+    keys = QS_SETTING_KEYS if _quasi_static(case) else SETTING_KEYS
+    return {k: _get(case, k) for k in keys if _get(case, k) is not None}
+
+
+def summary_items(case: dict, summary: dict) -> dict:
+    """The run's figures quoted in each report (dotted keys reach into the summary's dicts)."""
+    keys = QS_SUMMARY_KEYS if _quasi_static(case) else SUMMARY_KEYS
+    return {k: _get(summary, k) for k in keys if _get(summary, k) is not None}
 
 
 def comparison_figure(path: Path, panels: list[Panel], title: str) -> None:
@@ -98,7 +124,7 @@ def report_text(vc: VerifyCase, case: dict, summary: dict, metrics: dict[str, Me
     lines += ["## Settings", "", "| key | value |", "|---|---|"]
     lines += [f"| `{k}` | {_fmt(v)} |" for k, v in settings(case).items()]
     lines += ["", "| run | value |", "|---|---|"]
-    lines += [f"| {k} | {_fmt(summary[k])} |" for k in SUMMARY_KEYS if k in summary]
+    lines += [f"| {k} | {_fmt(v)} |" for k, v in summary_items(case, summary).items()]
     lines += ["", "## Errors at the default resolution", "",
               "| metric | value | bound | passed | meaning |", "|---|---|---|---|---|"]
     for k, m in metrics.items():
@@ -196,8 +222,7 @@ def verify(names=None, fine=False, out="runs/verify", progress=False, echo=print
         result[vc.name] = entry
         sio.write_json(run_dir / "metrics.json", entry)
         sio.write_json(run_dir / "settings.json", {"settings": settings(case),
-                                                   "summary": {k: summary.get(k)
-                                                               for k in SUMMARY_KEYS}})
+                                                   "summary": summary_items(case, summary)})
         sio.atomic_write_text(run_dir / "report.md",
                               report_text(vc, case, summary, metrics, studies, orders))
         for k, m in entry.items():

@@ -176,6 +176,8 @@ fn energy_balance_heat_equals_beta_times_tool_power() {
     let r = sim.loads.heat / (sim.model.beta * sim.loads.power) - 1.0;
     eprintln!("V4 heat/(beta P) - 1 = {r:.4e}");
     assert!(r.abs() < 0.02, "{r}");
+    // No inertia: the particles' solved velocities store no kinetic energy in the ledger.
+    assert_eq!(sim.ledger.kinetic_j, 0.0);
 }
 
 /// Heated plane Couette: plates at y = 0 (fixed) and y = L (moving at V), adiabatic walls,

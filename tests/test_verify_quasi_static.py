@@ -1,0 +1,118 @@
+"""V4, V4b and V8 of ../shared/cases/verification.md with the quasi-static scheme (the entries
+``taylor-couette-qs``, ``taylor-couette-variable-mu-qs`` and ``energy-balance-qs``: the explicit
+entries' case files with ``solver.scheme = "quasi-static"``), through the verification runner.
+
+Reduced sizes: V4 and V4b at their default dx (0.25 mm) but two steps instead of 10 and 20 (the
+quasi-static answer is the one solve at t = 0; at dx = 0.375 mm V4's sampled u_theta is 2.3%,
+see test_v4_sampling_after_a_step); V8 at dx = 1.25 mm for 0.6 s instead of 1 mm for 2 s.
+"""
+import numpy as np
+import pytest
+
+pytest.importorskip("stirsph._core")
+from stirsph.case import load_case  # noqa: E402
+from stirsph.run import new_simulation  # noqa: E402
+from stirsph.verify import exact, runner  # noqa: E402
+from stirsph.verify.base import CASES_DIR, rel_l2  # noqa: E402
+from stirsph.verify.registry import by_name  # noqa: E402
+
+R1, R2, W = 2.5e-3, 1.0e-2, 20.0
+QS = 'solver.scheme="quasi-static"'
+
+
+def run(name, tmp_path, overrides):
+    vc = by_name(name)
+    assert QS in vc.overrides and vc.case_file.name == f"{vc.base}.toml"
+    case, summary, metrics = runner.run_one(vc, tmp_path / name, overrides)
+    assert summary["status"] == "done" and case["solver"]["scheme"] == "quasi-static"
+    return summary, metrics
+
+
+def test_v4_quasi_static_within_bounds(tmp_path):
+    """V4, two steps: u_theta relative L2 < 1%, torque within 2% (the suite's bounds; measured
+    0.90% and +0.18%)."""
+    summary, metrics = run("taylor-couette-qs", tmp_path, ["solver.end_time=2e-7"])
+    assert summary["quasi_static"]["factorisations"] == 1
+    assert metrics["u_theta_l2"].bound == 0.01 and metrics["torque"].bound == 0.02
+    assert metrics["u_theta_l2"].value < 0.01, metrics["u_theta_l2"].description
+    assert metrics["torque"].value < 0.02, metrics["torque"].description
+
+
+def test_v4b_quasi_static_within_bounds(tmp_path):
+    """V4b, two steps: u_theta relative L2 < 2%, torque within 3% (the suite's bounds; measured
+    0.56% and +1.5%): the full-stress operator that the explicit scheme lacks."""
+    _, metrics = run("taylor-couette-variable-mu-qs", tmp_path, ["solver.end_time=4e-7"])
+    assert metrics["u_theta_l2"].bound == 0.02 and metrics["torque"].bound == 0.03
+    assert metrics["u_theta_l2"].value < 0.02, metrics["u_theta_l2"].description
+    assert metrics["torque"].value < 0.03, metrics["torque"].description
+
+
+def test_v4_sampling_after_a_step():
+    """The diagnosis of V4's 0.9% (against 0.3% for the solve): after a step the particles carry
+    the MLS sample of the solved cloud, which next to the pin takes in the tool particles'
+    rigid velocity. Measured at dx = 0.25 mm on the radial line: solved 0.31%, after one step
+    0.90%; beyond R1 + 3 dx 0.26% and 0.27%."""
+    dx = 2.5e-4
+    sim = new_simulation(load_case(CASES_DIR / "taylor-couette.toml", [QS]))
+    r = np.linspace(R1, R2, 31)[1:-1]
+    ue = exact.taylor_couette(r, R1, R2, W)
+    away = r > R1 + 3 * dx
+
+    def errors():
+        u = sim.sample(np.c_[r, 0 * r])["vy_m_s"]
+        return rel_l2(u, ue), rel_l2(u[away], ue[away])
+
+    solved, solved_away = errors()
+    sim.advance(1e-7, float("inf"))
+    stepped, stepped_away = errors()
+    assert solved < 0.005, solved
+    assert stepped > 2 * solved, (stepped, solved)
+    assert abs(stepped_away / solved_away - 1) < 0.1, (stepped_away, solved_away)
+
+
+REDUCED_V8 = ["particles.dx=1.25e-3", "solver.end_time=0.6", "output.checkpoint_interval=0.6"]
+
+
+@pytest.fixture(scope="module")
+def v8(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("ebqs")
+    _, metrics = run("energy-balance-qs", tmp, REDUCED_V8)
+    return tmp / "energy-balance-qs", metrics
+
+
+def test_v8_quasi_static_ledger_closes(v8):
+    """V8 at dx = 1.25 mm for 0.6 s: the ledger's mismatch under 1% of the heat generated (the
+    suite's bound; measured 1.2e-3, the temperature correction of particle shifting), and no
+    kinetic energy (the scheme has no inertia)."""
+    from stirsph.verify.base import read_timeseries
+
+    run_dir, metrics = v8
+    m = metrics["mismatch"]
+    assert m.bound == 0.01
+    assert m.value < 0.01, m.description
+    assert np.all(read_timeseries(run_dir)["kinetic_J_per_m"] == 0.0)
+
+
+@pytest.mark.xfail(strict=True, reason="quasi-static heating beta 2 mu D:D is 0.6 of beta x tool "
+                   "power at dx = 1.25 mm (the strain rate next to the pin is under-resolved; "
+                   "see test_v8_heat_deficit_is_resolution and docs/validation.md)")
+def test_v8_quasi_static_heat_within_one_percent(v8):
+    """The suite's bound: heat over the second half within 1% of beta x tool work (measured
+    0.606 x at this size, 0.657 x at the default dx = 1 mm)."""
+    _, metrics = v8
+    m = metrics["heat_vs_beta_work"]
+    assert m.bound == 0.01
+    assert m.value < 0.01, m.description
+
+
+def test_v8_heat_deficit_is_resolution():
+    """The diagnosis: at the first solve (uniform cold mu, nothing heated, no stale field) heat /
+    (beta x power) is already 0.638 at dx = 1.25 mm and 0.883 at 0.625 mm: a discretisation
+    error of D:D next to the pin (R1 = 2 dx here) that falls by a factor 3 when dx is halved."""
+    deficits = []
+    for dx in (1.25e-3, 6.25e-4):
+        case = load_case(CASES_DIR / "energy-balance.toml", [QS, f"particles.dx={dx!r}"])
+        d = new_simulation(case).diagnostics()
+        deficits.append(1.0 - d["heat_W_per_m"] / (case["material"]["beta"] * d["power_W_per_m"]))
+    assert 0.3 < deficits[0] < 0.4, deficits
+    assert deficits[1] < 0.4 * deficits[0], deficits
