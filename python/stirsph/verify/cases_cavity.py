@@ -26,11 +26,16 @@ class Cavity(VerifyCase):
 Morris viscous form with the extrapolated wall velocity, cubic spline, h = 1.3 dx), 50 particles
 across, sound speed from Mach 0.1 of the lid speed (c = 10 m/s), rho = 1, mu = 0.01, to t = 20 s.
 
-**The bound is missed at the default resolution: 0.037 (the v minimum near x = 0.8,
--0.208 against -0.245, and u near y = 0.73).** At 75 across it is 0.025 (observed order 0.9,
-about the same at t = 10 s and 20 s, so it is converged in time, not disorder growing); first
-order suggests about 110 across to meet 0.02. The error sits where the profiles turn sharply
-(the v minimum next to the downstream wall), which a support of h = 1.3 dx smooths; first order
+**The bound is missed at the default resolution: 0.052 at t = 20 s (u just below the lid,
+y = 0.95-0.97), 0.039 at t = 10 s.** At 75 across it is 0.029 and 0.025 (observed order 1.4 and
+1.1); first order suggests about 110 across to meet 0.02. The single run does not pin the
+value down: the metric moves with rounding-level changes of the particle order. With the
+workpiece reordered in cell order every 25 steps instead of 100 (`wcsph_verlet::REORDER_EVERY`
+when this page was first generated; it changes only the summation order) the same case gives 0.037 at 20 s (then the v minimum
+near x = 0.8, -0.208 against -0.245, sets it) and 0.041 at 10 s; the spread between the two
+runs, 0.015, is as large as the distance to the bound, and the end-time value is not converged
+in time to better than that. The error sits where the profiles turn sharply (the v minimum
+next to the downstream wall, u below the lid), which a support of h = 1.3 dx smooths; first order
 rather than second points to the wall treatment (Morris extrapolation at the corners, where
 the inner distance is to the nearest edge only) rather than the kernel, not isolated further.
 The run is stable only since walls that keep their place enter continuity at rest (before,

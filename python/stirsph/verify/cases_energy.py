@@ -75,7 +75,7 @@ class EnergyBalanceQS(EnergyBalance):
     the scheme has no inertia)."""
 
     name, base = "energy-balance-qs", "energy-balance"
-    title = "Energy balance of a weld, quasi-static scheme"
+    title = "Energy balance, quasi-static scheme"
     overrides = QUASI_STATIC
     notes = """Settings: V8's case file unchanged (dx = 1 mm, Gaussian kernel, timesli-2012-al, 2 s) with
 `solver.scheme = "quasi-static"` and its defaults; the file's inertia scaling and equation of
@@ -91,9 +91,10 @@ before anything heats up: the first solve, at uniform cold mu, gives heat / (bet
 0.671 at dx = 1 mm, 0.918 at 0.5 mm and 0.982 at 0.25 mm (0.638 at 1.25 mm, 0.883 at 0.625 mm:
 tests/test_verify_quasi_static.py), and in V4 it is -1.7% at dx = 0.25 mm (docs/model.md). It
 is not the heating transient, a stale field between re-solves or shifting: over [1, 2] s the
-ratio is 0.657, about its value at the first solve, and 0.683 with shifting off. The explicit scheme meets this check because its
-heating is derived from the viscous pair force itself; the quasi-static one would need a heating
-consistent with its discrete operator, or dx well below R1 / 10.
+ratio is 0.657, about its value at the first solve, and 0.683 with shifting off. The explicit
+scheme meets this check because its heating is derived from the viscous pair force itself; the
+quasi-static one would need a heating consistent with its discrete operator, or dx well below
+R1 / 10.
 
 The ledger closes within the bound (mismatch 4.0e-3; 1.2e-3 at dx = 0.8 mm). It is not
 rounding: the residual is the temperature correction of particle shifting (T += dr . grad T,
