@@ -2,6 +2,9 @@
 //! through the core only; prints progress and timings (not a test).
 //!
 //! cargo run --release --example qs_weld -- DX [END_TIME] [REFRESH_EVERY] [REFRESH_MU_CHANGE] [REPORT_EVERY]
+//!
+//! Environment: STIRSPH_KERNEL (cubic-spline, wendland-c2; default Gaussian), STIRSPH_QS_SOLVER
+//! (ldlt-bicgstab, lu), STIRSPH_QS_TIMING and STIRSPH_QS_COMPARE (`schemes/quasi_static/solver.rs`).
 use stirsph_core::case::{Case, SchemeKind};
 use stirsph_core::kernel::KernelKind;
 use stirsph_core::Simulation;
@@ -28,6 +31,10 @@ fn main() {
         Ok("wendland-c2") => KernelKind::WendlandC2,
         _ => KernelKind::Gaussian,
     };
+    // STIRSPH_QS_SOLVER=lu: the sparse LU per solve (with the stale LU reused) instead of the default.
+    if let Ok(v) = std::env::var("STIRSPH_QS_SOLVER") {
+        c.solver.quasi_static.linear_solver = serde_json::from_value(serde_json::Value::String(v)).expect("STIRSPH_QS_SOLVER: ldlt-bicgstab or lu");
+    }
     if let Some(r) = args.get(3) {
         c.solver.quasi_static.refresh_every = r.parse().unwrap();
     }
@@ -44,7 +51,7 @@ fn main() {
         sim.advance(t, f64::INFINITY).unwrap();
         let q = sim.stats.quasi_static.clone().unwrap();
         println!(
-            "t = {:5.2} s  wall {:7.2} s  steps {:6}  solves {:5} (LU {:4}, reused {:4}, Richardson it {:5}, solve wall {:6.2} s)  T_max {:6.1} C  torque {:8.2} N m/m  force ({:9.1}, {:9.1}) N/m  heat {:8.2} W/m (at the last solve {:8.2})  beta P {:8.2} W/m  mismatch {:.2e}  limits {:?}",
+            "t = {:5.2} s  wall {:7.2} s  steps {:6}  solves {:5} (LU {:4}, reused LU {:4}, its {:5}; LDLT {:4}, reused LDLT {:4}, its {:5}, LU fallbacks {:3}; solve wall {:6.2} s)  T_max {:6.1} C  torque {:8.2} N m/m  force ({:9.1}, {:9.1}) N/m  heat {:8.2} W/m (at the last solve {:8.2})  beta P {:8.2} W/m  mismatch {:.2e}  limits {:?}",
             sim.state.time,
             start.elapsed().as_secs_f64(),
             sim.state.steps,
@@ -52,6 +59,10 @@ fn main() {
             q.factorisations,
             q.reused_solves,
             q.richardson_iterations,
+            q.ldlt_factorisations,
+            q.ldlt_reused,
+            q.krylov_iterations,
+            q.lu_fallbacks,
             q.solve_wall_s,
             sim.state.work.temp.iter().cloned().fold(f64::MIN, f64::max) - 273.15,
             sim.loads.torque,

@@ -109,6 +109,17 @@ pub enum ViscousOperator {
     FullStress,
 }
 
+/// The linear solver of the quasi-static scheme (`schemes/quasi_static/solver.rs`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum LinearSolverKind {
+    /// BiCGSTAB preconditioned by the LDL^T of the symmetric part of the scaled system (LU fallback).
+    #[default]
+    LdltBicgstab,
+    /// Sparse LU per solve (with `reuse_factorisation`, the stale LU as preconditioner).
+    Lu,
+}
+
 /// Parameters of the `quasi-static` scheme (`schemes/quasi_static`).
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -123,6 +134,9 @@ pub struct QuasiStatic {
     pub shifting: f64,
     pub viscous_operator: ViscousOperator,
     pub pressure_stabilisation: f64,
+    /// Defaulted for checkpoints written before the key existed.
+    #[serde(default)]
+    pub linear_solver: LinearSolverKind,
     pub reuse_factorisation: bool,
 }
 

@@ -20,7 +20,6 @@
 //!   checkerboard modes the collocated gradient cannot see;
 //! * gauge: delta q_a (delta = 1e-8, far below every other entry) makes the matrix regular; the
 //!   constant part of p it fixes is removed after the solve (volume-weighted mean zero).
-use faer::sparse::Triplet;
 use rayon::prelude::*;
 
 use super::geometry::ParticleOps;
@@ -28,24 +27,40 @@ use super::geometry::ParticleOps;
 /// Gauge regularisation of the continuity rows (relative to O(1) entries).
 pub const GAUGE_DELTA: f64 = 1e-8;
 
+/// One 3x3 block: rows (momentum x, momentum y, continuity) of particle a, columns (v_x, v_y, q)
+/// of particle b.
+pub type Block = [[f64; 3]; 3];
+
+/// The system in block form: row block a couples to the particles `cols[ptr[a]..ptr[a + 1]]`
+/// (ascending, a itself included) with the blocks `blocks[ptr[a]..ptr[a + 1]]`; unknown 3a + i.
 pub struct System {
+    /// Number of unknowns (3 per particle).
     pub n: usize,
-    pub triplets: Vec<Triplet<usize, usize, f64>>,
+    pub ptr: Vec<usize>,
+    pub cols: Vec<u32>,
+    pub blocks: Vec<Block>,
     pub rhs: Vec<f64>,
+    /// Per particle, r_a = sqrt(V_a mu_a) / h: R A R^-1 (R = diag(r_a) on the three unknowns of
+    /// a) is the system with every row of a weighted by V_a, velocities scaled by
+    /// h / sqrt(V_a mu_a) and pressures by sqrt(mu_a / V_a). There the Morris block is symmetric
+    /// and the pressure gradient is the transpose of the divergence up to the correction
+    /// matrices (`solver.rs` uses it for its preconditioner).
+    pub scale: Vec<f64>,
 }
 
 /// Assembles the system. `full_stress` adds E_a; `eps` is the stabilisation coefficient.
 pub fn assemble(ops: &[ParticleOps], h: f64, eps: f64, full_stress: bool) -> System {
     let n = 3 * ops.len();
-    let rows: Vec<(Vec<Triplet<usize, usize, f64>>, [f64; 3])> = ops
+    let rows: Vec<(Vec<(u32, Block)>, [f64; 3])> = ops
         .par_iter()
         .enumerate()
         .map(|(a, o)| {
-            let mut t: Vec<Triplet<usize, usize, f64>> = Vec::with_capacity(12 * (o.work.len() + 1));
+            // Slot 0: the particle itself; slot 1 + k: its k-th workpiece neighbour.
+            let mut blk: Vec<(u32, Block)> = Vec::with_capacity(o.work.len() + 1);
+            blk.push((a as u32, [[0.0; 3]; 3]));
             let mut rhs = [0.0; 3];
             let sm = h * h / o.mu;
             let sc = h;
-            let (ua, qa) = (3 * a, 3 * a + 2);
             // colscale_b = mu_b / h: p_b = colscale_b q_b.
             let cs_a = o.mu / h;
             let mut diag = 0.0;
@@ -56,29 +71,30 @@ pub fn assemble(ops: &[ParticleOps], h: f64, eps: f64, full_stress: bool) -> Sys
             let gm = o.grad_mu;
             for w in &o.work {
                 let b = w.b as usize;
-                let ub = 3 * b;
                 let mu_b = ops[b].mu;
+                let mut m = [[0.0; 3]; 3];
                 diag += w.c;
                 for i in 0..2 {
-                    t.push(Triplet::new(ua + i, ub + i, -sm * w.c));
+                    m[i][i] -= sm * w.c;
                     // grad p
-                    t.push(Triplet::new(ua + i, ub + 2, sm * w.g_w[i] * mu_b / h));
+                    m[i][2] += sm * w.g_w[i] * mu_b / h;
                     gp_a[i] -= w.g_w[i];
                     // -div v: -g_all . (v_b - v_a)
-                    t.push(Triplet::new(qa, ub + i, -sc * w.g_all[i]));
+                    m[2][i] -= sc * w.g_all[i];
                     div_a[i] += w.g_all[i];
                     if full_stress {
                         for j in 0..2 {
                             let e = w.g_all[i] * gm[j];
-                            t.push(Triplet::new(ua + i, ub + j, -sm * e));
+                            m[i][j] -= sm * e;
                             e_a[i][j] += e;
                         }
                     }
                 }
                 // eps h^2/mu_a Lap p = eps h^2/mu_a sum lap (p_a - p_b)
                 let s = sc * eps * h * h / o.mu * w.lap;
-                t.push(Triplet::new(qa, ub + 2, -s * mu_b / h));
+                m[2][2] -= s * mu_b / h;
                 lap_a += s;
+                blk.push((w.b, m));
             }
             for w in &o.bnd {
                 diag += w.c * w.beta;
@@ -98,25 +114,51 @@ pub fn assemble(ops: &[ParticleOps], h: f64, eps: f64, full_stress: bool) -> Sys
                     }
                 }
             }
+            let d = &mut blk[0].1;
             for i in 0..2 {
-                t.push(Triplet::new(ua + i, ua + i, sm * diag));
-                t.push(Triplet::new(ua + i, qa, sm * gp_a[i] * cs_a));
-                t.push(Triplet::new(qa, ua + i, sc * div_a[i]));
+                d[i][i] += sm * diag;
+                d[i][2] += sm * gp_a[i] * cs_a;
+                d[2][i] += sc * div_a[i];
                 if full_stress {
                     for j in 0..2 {
-                        t.push(Triplet::new(ua + i, ua + j, sm * e_a[i][j]));
+                        d[i][j] += sm * e_a[i][j];
                     }
                 }
             }
-            t.push(Triplet::new(qa, qa, lap_a * cs_a - GAUGE_DELTA));
-            (t, rhs)
+            d[2][2] += lap_a * cs_a - GAUGE_DELTA;
+            // Ascending columns; a particle listed twice has its blocks summed.
+            blk.sort_unstable_by_key(|e| e.0);
+            blk.dedup_by(|later, kept| {
+                if later.0 == kept.0 {
+                    for i in 0..3 {
+                        for j in 0..3 {
+                            kept.1[i][j] += later.1[i][j];
+                        }
+                    }
+                    true
+                } else {
+                    false
+                }
+            });
+            (blk, rhs)
         })
         .collect();
-    let mut triplets = Vec::with_capacity(rows.iter().map(|r| r.0.len()).sum());
+    let mut ptr = Vec::with_capacity(ops.len() + 1);
+    ptr.push(0);
+    for (blk, _) in &rows {
+        ptr.push(ptr.last().unwrap() + blk.len());
+    }
+    let nb = *ptr.last().unwrap();
+    let mut cols = Vec::with_capacity(nb);
+    let mut blocks = Vec::with_capacity(nb);
     let mut rhs = vec![0.0; n];
-    for (a, (t, r)) in rows.into_iter().enumerate() {
-        triplets.extend(t);
+    for (a, (blk, r)) in rows.into_iter().enumerate() {
+        for (c, m) in blk {
+            cols.push(c);
+            blocks.push(m);
+        }
         rhs[3 * a..3 * a + 3].copy_from_slice(&r);
     }
-    System { n, triplets, rhs }
+    let scale = ops.iter().map(|o| (o.vol * o.mu).sqrt() / h).collect();
+    System { n, ptr, cols, blocks, rhs, scale }
 }

@@ -67,7 +67,7 @@ pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet
         let sys = assemble(&ops, h, q.pressure_stabilisation, full);
         let reuse = q.reuse_factorisation;
         let t1 = std::time::Instant::now();
-        let (x, res) = lin.solve(sys.n, &sys.triplets, &sys.rhs, reuse)?;
+        let (x, res) = lin.solve(&sys, q.linear_solver, reuse)?;
         if std::env::var_os("STIRSPH_QS_TIMING").is_some() {
             eprintln!("ops+assembly {:.3} s, solve {:.3} s, residual {res:.2e}", (t1 - start).as_secs_f64(), t1.elapsed().as_secs_f64());
         }

@@ -1,20 +1,20 @@
 //! The production scheme `quasi-static` (issue #4; DESIGN.md section 5): the weld is a creeping
 //! flow (Re ~ 1e-9), so the velocity of the workpiece solves the SPH-discretised Stokes problem
 //! (viscous + pressure, incompressible with a Brezzi-Pitkaranta pressure stabilisation) with the
-//! tool and walls as velocity conditions, by one sparse LU solve (faer) per refresh; particles are
+//! tool and walls as velocity conditions, by one sparse linear solve (faer) per refresh; particles are
 //! advected with that field (RK2, carried with the pin between refreshes) and shifted; heat is
 //! sub-cycled. The step is bound by advection only.
 //!
 //! One step (`step`):
 //! 1. every `refresh_every` steps, or as soon as some particle's mu(T) has changed by
 //!    `refresh_mu_change` since the last solve: neighbour lists, Picard loop {operators with mu(T, eps_eq),
-//!    assemble, solve (reusing the last LU as preconditioner)}, pressure gauge, loads, heating;
+//!    assemble, solve (BiCGSTAB preconditioned by an LDL^T kept between solves)}, pressure gauge, loads, heating;
 //!    the solved cloud becomes the snapshot the particles move with;
 //! 2. heat over dt (sub-cycled conduction + plastic heating + losses);
 //! 3. advection by the snapshot's field (midpoint rule), shifting, tool and walls moved.
 //!
-//! Files: `geometry` (operator weights), `assembly` (the linear system), `solver` (faer LU and
-//! its reuse), `flow` (Picard, gauge, loads, heating), `advection` (snapshot, RK2, shifting),
+//! Files: `geometry` (operator weights), `assembly` (the linear system), `solver` (LDL^T-
+//! preconditioned BiCGSTAB, sparse LU), `flow` (Picard, gauge, loads, heating), `advection` (snapshot, RK2, shifting),
 //! `heat` (sub-cycled conduction).
 pub mod advection;
 pub mod assembly;
@@ -40,7 +40,8 @@ use flow::{solve_flow, SolveReport};
 use geometry::Boundaries;
 use solver::LinearSolver;
 
-/// Refreshes between reorderings of the workpiece in cell order (the LU is then refactorised).
+/// Refreshes between reorderings of the workpiece in cell order (the factorisations are then
+/// redone).
 pub const REORDER_EVERY_SOLVES: u64 = 20;
 
 /// Counters of the scheme, reported in the summary.
@@ -52,6 +53,21 @@ pub struct QsStats {
     pub factorisations: u64,
     pub reused_solves: u64,
     pub richardson_iterations: u64,
+    /// `linear_solver = "ldlt-bicgstab"` (`solver.rs`): accepted solves, numeric LDL^T
+    /// factorisations, solves by the LDL^T of an earlier system, BiCGSTAB iterations, numeric
+    /// factorisations that reused the symbolic analysis, solves that fell back to the LU.
+    #[serde(default)]
+    pub ldlt_solves: u64,
+    #[serde(default)]
+    pub ldlt_factorisations: u64,
+    #[serde(default)]
+    pub ldlt_reused: u64,
+    #[serde(default)]
+    pub krylov_iterations: u64,
+    #[serde(default)]
+    pub symbolic_reused: u64,
+    #[serde(default)]
+    pub lu_fallbacks: u64,
     pub solve_wall_s: f64,
     pub last: SolveReport,
 }
@@ -109,6 +125,12 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     cache.stats.factorisations = cache.lin.factorisations;
     cache.stats.reused_solves = cache.lin.reused;
     cache.stats.richardson_iterations = cache.lin.iterations;
+    cache.stats.ldlt_solves = cache.lin.ldlt_solves;
+    cache.stats.ldlt_factorisations = cache.lin.ldlt_factorisations;
+    cache.stats.ldlt_reused = cache.lin.ldlt_reused;
+    cache.stats.krylov_iterations = cache.lin.krylov_iterations;
+    cache.stats.symbolic_reused = cache.lin.symbolic_reused;
+    cache.stats.lu_fallbacks = cache.lin.lu_fallbacks;
     cache.stats.solve_wall_s += f.report.wall_s;
     cache.stats.last = f.report.clone();
     let q: Vec<f64> = (0..st.work.len()).map(|a| model.beta * 2.0 * st.work.mu[a] * f.dd[a]).collect();

@@ -247,3 +247,91 @@ fn heated_couette_against_finite_differences() {
     // Closes to the temperature correction of particle shifting (measured 1.0e-6).
     assert!(sim.ledger.mismatch().abs() < 1e-4, "ledger {}", sim.ledger.mismatch());
 }
+
+/// The system of the state of `sim` (built as `flow.rs` builds it, with the solved mu), and per
+/// particle (mu, volume).
+fn system_of(sim: &Simulation) -> (super::assembly::System, Vec<(f64, f64)>) {
+    let (m, st) = (&sim.model, &sim.state);
+    let q = &sim.case.solver.quasi_static;
+    let full = q.viscous_operator == ViscousOperator::FullStress;
+    let nb = crate::schemes::neighbors::build(m, &st.work, &st.tool, &st.wall, false);
+    let pin = m.pin.map(|p| (p.motion.centre(st.time), p.radius, p.motion.velocity, p.motion.omega));
+    let bd = super::geometry::Boundaries { tool: &st.tool, wall: &st.wall, pin, walls: m.walls };
+    let ops = super::geometry::build_ops(m, st.time, &st.work, &bd, &nb, &st.work.mu, full);
+    let w = &st.work;
+    let mv = (0..w.len()).map(|a| (w.mu[a], w.mass[a] / w.rho[a])).collect();
+    (super::assembly::assemble(&ops, m.h, q.pressure_stabilisation, full), mv)
+}
+
+/// (max |v - v_ref| / max |v_ref|, max |p - p_ref| with both gauged to volume-weighted mean zero
+/// over max(max |p_ref|, the viscous stress scale mu_max max |v_ref| / h)). V4b's exact pressure
+/// is uniform: its solved p is a discretisation error far below the viscous scale.
+fn solution_difference(x: &[f64], x_ref: &[f64], mv: &[(f64, f64)], h: f64) -> (f64, f64) {
+    let np = mv.len();
+    let gauged = |x: &[f64]| {
+        let p: Vec<f64> = (0..np).map(|a| x[3 * a + 2] * mv[a].0 / h).collect();
+        let mean = (0..np).map(|a| p[a] * mv[a].1).sum::<f64>() / mv.iter().map(|m| m.1).sum::<f64>();
+        p.into_iter().map(|p| p - mean).collect::<Vec<f64>>()
+    };
+    let (p, p_ref) = (gauged(x), gauged(x_ref));
+    let vmax = (0..np).map(|a| x_ref[3 * a].hypot(x_ref[3 * a + 1])).fold(0.0, f64::max);
+    let dv = (0..np).map(|a| (x[3 * a] - x_ref[3 * a]).hypot(x[3 * a + 1] - x_ref[3 * a + 1])).fold(0.0, f64::max);
+    let mu_max = mv.iter().fold(0.0f64, |m, v| m.max(v.0));
+    let pmax = p_ref.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(mu_max * vmax / h);
+    let dp = p.iter().zip(&p_ref).fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    (dv / vmax, dp / pmax)
+}
+
+#[test]
+fn ldlt_bicgstab_solution_equals_the_lu_one() {
+    use super::solver::LinearSolver;
+    use crate::case::LinearSolverKind::{LdltBicgstab, Lu};
+    // V4b (variable mu: the full-stress term E is active) and the translating pin (a real
+    // pressure field), both at dx = 0.5 mm.
+    let mut v4b = annulus(5e-4, ViscousOperator::FullStress);
+    v4b.material.viscosity_law = ViscosityLawKind::RadialPower;
+    v4b.material.radial_power.mu1 = MU;
+    v4b.material.radial_power.r1 = R1;
+    v4b.material.radial_power.exponent = -2.0;
+    for case in [v4b, plate(0.5)] {
+        let sim = Simulation::new(case).unwrap();
+        let (sys, mv) = system_of(&sim);
+        let h = sim.model.h;
+        let mut lu = LinearSolver::default();
+        let (x_lu, r_lu) = lu.solve(&sys, Lu, false).unwrap();
+        let mut ld = LinearSolver::default();
+        let (x, r) = ld.solve(&sys, LdltBicgstab, true).unwrap();
+        let (dv, dp) = solution_difference(&x, &x_lu, &mv, h);
+        eprintln!("n = {}: LU residual {r_lu:.1e}; ldlt-bicgstab residual {r:.1e}, {} iterations; max|dv|/max|v| = {dv:.2e}, max|dp|/p scale = {dp:.2e}", sys.n, ld.krylov_iterations);
+        assert!(r < 1e-9 && dv < 1e-8 && dp < 1e-8, "residual {r}, dv {dv}, dp {dp}");
+        assert_eq!((ld.ldlt_solves, ld.ldlt_factorisations, ld.ldlt_reused, ld.lu_fallbacks, ld.factorisations), (1, 1, 0, 0, 0));
+        // A second right-hand side: the kept LDL^T preconditions it (no new factorisation).
+        let mut sys2 = sys;
+        sys2.rhs.iter_mut().for_each(|b| *b *= 1.5);
+        let (x2, _) = ld.solve(&sys2, LdltBicgstab, true).unwrap();
+        let x_lu2: Vec<f64> = x_lu.iter().map(|v| 1.5 * v).collect();
+        let (dv2, dp2) = solution_difference(&x2, &x_lu2, &mv, h);
+        assert!(dv2 < 1e-8 && dp2 < 1e-8, "dv {dv2}, dp {dp2}");
+        assert_eq!((ld.ldlt_solves, ld.ldlt_factorisations, ld.ldlt_reused), (2, 1, 1));
+    }
+}
+
+#[test]
+fn ldlt_bicgstab_falls_back_to_the_lu_and_counts_it() {
+    use super::solver::LinearSolver;
+    use crate::case::LinearSolverKind::{LdltBicgstab, Lu};
+    let sim = Simulation::new(plate(0.5)).unwrap();
+    let (sys, _) = system_of(&sim);
+    let (x_lu, _) = LinearSolver::default().solve(&sys, Lu, false).unwrap();
+    let mut ld = LinearSolver::default();
+    ld.max_krylov_iterations = Some(1);
+    let (x, _) = ld.solve(&sys, LdltBicgstab, true).unwrap();
+    assert_eq!((ld.ldlt_solves, ld.lu_fallbacks, ld.factorisations), (0, 1, 1));
+    // The fallback is the same LU solve.
+    let d = x.iter().zip(&x_lu).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / x_lu.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(d < 1e-12, "{d}");
+    // The next solve takes the LDL^T path again.
+    ld.max_krylov_iterations = None;
+    ld.solve(&sys, LdltBicgstab, true).unwrap();
+    assert_eq!((ld.ldlt_solves, ld.lu_fallbacks, ld.factorisations), (1, 1, 1));
+}
