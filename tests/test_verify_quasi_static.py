@@ -32,7 +32,7 @@ def test_v4_quasi_static_within_bounds(tmp_path):
     """V4, two steps: u_theta relative L2 < 1%, torque within 2% (the suite's bounds; measured
     0.90% and +0.18%)."""
     summary, metrics = run("taylor-couette-qs", tmp_path, ["solver.end_time=2e-7"])
-    assert summary["quasi_static"]["factorisations"] == 1
+    assert summary["quasi_static"]["solves"] == 1  # V4 from one velocity solve
     assert metrics["u_theta_l2"].bound == 0.01 and metrics["torque"].bound == 0.02
     assert metrics["u_theta_l2"].value < 0.01, metrics["u_theta_l2"].description
     assert metrics["torque"].value < 0.02, metrics["torque"].description
