@@ -333,20 +333,7 @@ fn to_csc(sys: &System, tpos: &[usize]) -> Result<SparseColMat<usize, f64>, Stri
             c
         })
         .collect();
-    let mut col_ptr = Vec::with_capacity(sys.n + 1);
-    col_ptr.push(0);
-    let nnz: usize = per.iter().map(|c| c.iter().map(|x| x.0.len()).sum::<usize>()).sum();
-    let mut row_idx = Vec::with_capacity(nnz);
-    let mut val = Vec::with_capacity(nnz);
-    for c in per {
-        for (r, v) in c {
-            row_idx.extend(r);
-            val.extend(v);
-            col_ptr.push(row_idx.len());
-        }
-    }
-    let sym = SymbolicSparseColMat::new_checked(sys.n, sys.n, col_ptr, None, row_idx);
-    Ok(SparseColMat::new(sym, val))
+    Ok(from_columns(sys.n, per))
 }
 
 /// The kept upper triangle of S = sym(R A R^-1) in CSC (see the module doc). With `pattern`
@@ -413,19 +400,24 @@ fn build_s(sys: &System, tpos: &[usize], pattern: Option<(&[usize], &[usize])>) 
             c
         })
         .collect();
-    let mut col_ptr = Vec::with_capacity(sys.n + 1);
+    from_columns(sys.n, per)
+}
+
+/// The n x n CSC matrix of per-particle column triples (row indices, values), in column order.
+fn from_columns(n: usize, per: Vec<[(Vec<usize>, Vec<f64>); 3]>) -> SparseColMat<usize, f64> {
+    let mut col_ptr = Vec::with_capacity(n + 1);
     col_ptr.push(0);
     let nnz: usize = per.iter().map(|c| c.iter().map(|x| x.0.len()).sum::<usize>()).sum();
     let mut row_idx = Vec::with_capacity(nnz);
     let mut val = Vec::with_capacity(nnz);
     for c in per {
-        for (rr, v) in c {
-            row_idx.extend(rr);
+        for (r, v) in c {
+            row_idx.extend(r);
             val.extend(v);
             col_ptr.push(row_idx.len());
         }
     }
-    let sym = SymbolicSparseColMat::new_checked(sys.n, sys.n, col_ptr, None, row_idx);
+    let sym = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx);
     SparseColMat::new(sym, val)
 }
 
