@@ -139,6 +139,13 @@ pub struct QuasiStatic {
     #[serde(default)]
     pub linear_solver: LinearSolverKind,
     pub reuse_factorisation: bool,
+    /// Defaulted for checkpoints written before the key existed.
+    #[serde(default = "default_linear_tolerance")]
+    pub linear_tolerance: f64,
+}
+
+fn default_linear_tolerance() -> f64 {
+    crate::schemes::quasi_static::solver::TOL
 }
 
 fn default_true() -> bool {
@@ -396,6 +403,7 @@ impl Case {
         require(q.advection_angle_max > 0.0 && q.advection_angle_max <= 0.5, "solver.quasi_static.advection_angle_max", q.advection_angle_max, "allowed in (0, 0.5] (unit rad)")?;
         require(q.heating_dt_max > 0.0, "solver.quasi_static.heating_dT_max", q.heating_dt_max, "allowed > 0 (unit K)")?;
         require(q.shifting >= 0.0, "solver.quasi_static.shifting", q.shifting, "allowed >= 0 (unit -)")?;
+        require(q.linear_tolerance > 0.0 && q.linear_tolerance <= 1e-3, "solver.quasi_static.linear_tolerance", q.linear_tolerance, "allowed in (0, 1e-3] (unit -)")?;
         require(q.pressure_stabilisation > 0.0, "solver.quasi_static.pressure_stabilisation", q.pressure_stabilisation, "allowed > 0 (unit -)")?;
         let p = &self.particles;
         require(p.dx > 0.0, "particles.dx", p.dx, "allowed > 0 (unit m)")?;

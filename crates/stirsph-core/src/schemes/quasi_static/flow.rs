@@ -70,6 +70,7 @@ pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet
         ops = build_ops(model, t, work, bd, nb, &mu, full);
         let sys = assemble(&ops, h, q.pressure_stabilisation, full);
         let reuse = q.reuse_factorisation;
+        lin.tolerance = Some(q.linear_tolerance);
         let t1 = std::time::Instant::now();
         let (x, res) = lin.solve(&sys, q.linear_solver, reuse)?;
         report.linear_solve_s += t1.elapsed().as_secs_f64();

@@ -1,7 +1,14 @@
 //! Heat over one advection step, sub-cycled: explicit Cleary-Monaghan conduction
-//! (`physics/conduction_cleary_monaghan.rs`, coefficients from `pair_weights.rs`), the plastic heating q_a = beta 2 mu_a D:D of the
-//! solved field (held over the step) and the edge/face losses (`physics/losses.rs`), in n equal
-//! sub-steps with dt_sub <= cfl_thermal h^2 rho c_p / k. The pair coefficients
+//! (`physics/conduction_cleary_monaghan.rs`, coefficients from `pair_weights.rs`), the plastic
+//! heating of the solved field and the edge/face losses (`physics/losses.rs`), in n equal
+//! sub-steps with dt_sub <= cfl_thermal h^2 rho c_p / k.
+//!
+//! Plastic heating of sub-step k: q_a^k = q_a min(mu(T_a^k, eps_a) / mu_ref,a, 1), where q_a is
+//! the solve's beta 2 mu D:D at the particle (W/m3) and mu_ref,a its viscosity at the solve: the
+//! velocity field is frozen between solves, so the power the frozen field dissipates in a
+//! particle that softens falls with its viscosity, within the step too. The heating is therefore
+//! self-limiting inside the step (dq/dT < 0), and the step needs no heating limit for
+//! stability: `mod.rs` bounds it by the net temperature rate instead (heating_dT_max). The pair coefficients
 //! kappa_ab = (dT_a/dt) / (T_a - T_b) of the conduction term are computed once per advection step
 //! (the particles do not move during it), so each sub-step is one sparse product over the lists
 //! (n = 3 at dx = 0.5 mm, 6-7 at 0.2 mm) without kernel evaluations; the advection step never
@@ -25,23 +32,36 @@ pub fn substeps(model: &Model, dt: f64) -> usize {
     ((dt / lim).ceil() as usize).max(1)
 }
 
-/// `q` is the heating per unit volume (W/m3) of every workpiece particle; `fv` the step's kernel
+/// What one call applied: heat generated and lost (W/m, averaged over the step, exactly as
+/// applied) and, per particle, the rate of the last sub-step without the heating (conduction
+/// minus losses, K/s) and the heating it applied (W/m3).
+pub struct HeatStep {
+    pub heat: f64,
+    pub loss: f64,
+    pub cond_rate: Vec<f64>,
+    pub q_last: Vec<f64>,
+}
+
+/// `q` is the solve's heating per unit volume (W/m3) of every workpiece particle and `mu_ref`
+/// the viscosity it was computed with (empty: q is held over the step); `kappa` the step's
 /// conduction coefficients kappa_ab over `ww` (`pair_weights.rs`; empty without conduction).
-pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, kappa: &[f64], q: &[f64], dt: f64) -> (f64, f64) {
+pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, kappa: &[f64], q: &[f64], mu_ref: &[f64], dt: f64) -> HeatStep {
     let n = substeps(model, dt);
     let ds = dt / n as f64;
     let th = model.work_thermal;
-    let heat: f64 = (0..work.len()).map(|a| q[a] * work.mass[a] / work.rho[a]).sum();
+    let law = &model.law;
     let edge: Vec<f64> = (0..work.len())
         .map(|a| match model.walls {
             Some(shape) if model.h_edge > 0.0 => shape.edge_length(work.x[a], model.dx),
             _ => 0.0,
         })
         .collect();
-    let mut loss_e = 0.0;
+    let (mut loss_e, mut heat_e) = (0.0, 0.0);
+    let mut cond_rate = vec![0.0; work.len()];
+    let mut q_last = vec![0.0; work.len()];
     for _ in 0..n {
         let w: &ParticleSet = work;
-        let rates: Vec<(f64, f64)> = (0..w.len())
+        let rates: Vec<(f64, f64, f64)> = (0..w.len())
             .into_par_iter()
             .map(|a| {
                 let ta = w.temp[a];
@@ -59,14 +79,19 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
                 if model.h_face > 0.0 {
                     loss += face_loss(model.h_face, ta, model.t0, model.thickness, w.rho[a]);
                 }
-                ((cond + q[a] / w.rho[a] - loss) / th.specific_heat, loss * w.mass[a])
+                let qa = if mu_ref.is_empty() { q[a] } else { q[a] * (law.mu_at(ta, w.strain_rate[a], w.x[a]) / mu_ref[a]).min(1.0) };
+                ((cond - loss) / th.specific_heat, qa, loss * w.mass[a])
             })
             .collect();
-        for (a, (dtemp, l)) in rates.into_iter().enumerate() {
+        for (a, (rate, qa, l)) in rates.into_iter().enumerate() {
+            let dtemp = rate + qa / (work.rho[a] * th.specific_heat);
+            heat_e += ds * qa * work.mass[a] / work.rho[a];
             work.temp[a] += ds * dtemp;
             work.dtemp[a] = dtemp;
+            cond_rate[a] = rate;
+            q_last[a] = qa;
             loss_e += ds * l;
         }
     }
-    (heat, loss_e / dt)
+    HeatStep { heat: heat_e / dt, loss: loss_e / dt, cond_rate, q_last }
 }

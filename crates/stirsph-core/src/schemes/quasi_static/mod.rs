@@ -106,8 +106,11 @@ pub struct QsCache {
     /// Plastic heating beta 2 mu D:D (W/m3) and mu of every workpiece particle at the last solve.
     pub q: Vec<f64>,
     pub mu_solve: Vec<f64>,
-    /// Largest plastic heating rate beta 2 mu D:D / (rho c_p) of the last step (K/s).
+    /// Largest |dT/dt| expected over the next step (K/s): conduction minus losses of the last
+    /// sub-step plus the heating (of the new solve right after one).
     pub heat_rate_max: f64,
+    /// Per workpiece particle, conduction minus losses of the last sub-step (K/s).
+    pub cond_rate: Vec<f64>,
     /// Lists of the advection steps (heat, shifting), kept with a Verlet skin.
     pub step_lists: Option<NeighborCache>,
 }
@@ -131,6 +134,9 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
             cache.lin.last_x = x;
         }
         cache.lin.invalidate();
+        if cache.cond_rate.len() == perm.len() {
+            cache.cond_rate = perm.iter().map(|&p| cache.cond_rate[p as usize]).collect();
+        }
         if let Some(c) = cache.step_lists.as_mut() {
             c.invalidate();
         }
@@ -167,9 +173,9 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     let t_snap = std::time::Instant::now();
     let q: Vec<f64> = (0..st.work.len()).map(|a| model.beta * 2.0 * st.work.mu[a] * f.dd[a]).collect();
     cache.snapshot = Some(Snapshot::new(model, centre(model, st.time), [&st.work, &st.tool, &st.wall], &q));
+    cache.heat_rate_max = net_rate_max(model, &st.work, &cache.cond_rate, &q);
     cache.q = q;
     cache.mu_solve = st.work.mu.clone();
-    cache.heat_rate_max = heat_rate_max(model, &st.work, &f.dd);
     cache.dd = f.dd;
     cache.loads = f.loads;
     cache.stats.profile.snapshot_s += t_snap.elapsed().as_secs_f64();
@@ -196,7 +202,9 @@ fn place_boundaries(model: &Model, st: &mut State, t: f64) {
 
 /// The time step and the index into `timestep::LIMITS` of the limit that binds: advection
 /// (advection_cfl h / |v|max of the last solve, and advection_angle_max / |omega| with a rotating
-/// pin) or heating (heating_dT_max / max heating rate).
+/// pin) or heat (heating_dT_max / max |dT/dt|, the net rate of heating, conduction and losses:
+/// no particle's temperature, hence viscosity, changes by more than heating_dT_max over a step;
+/// the heating alone is self-limiting within the step, `heat.rs`).
 pub fn time_step(model: &Model, q: &QuasiStatic, cache: &QsCache) -> (f64, usize) {
     let vmax = cache.snapshot.as_ref().map(|s| s.vmax).unwrap_or(0.0);
     let mut adv = if vmax > 0.0 { q.advection_cfl * model.h / vmax } else { f64::INFINITY };
@@ -213,9 +221,11 @@ pub fn time_step(model: &Model, q: &QuasiStatic, cache: &QsCache) -> (f64, usize
     }
 }
 
-fn heat_rate_max(model: &Model, work: &crate::particles::ParticleSet, dd: &[f64]) -> f64 {
-    let rc = model.work_thermal.density * model.work_thermal.specific_heat;
-    (0..work.len()).map(|a| model.beta * 2.0 * work.mu[a] * dd[a] / rc).fold(0.0, f64::max)
+/// max_a |cond_a + q_a / (rho_a c_p)| (K/s): the net temperature rate with the heating `q`
+/// (W/m3) and the conduction minus losses `cond` of the last sub-step (zero before the first).
+fn net_rate_max(model: &Model, work: &crate::particles::ParticleSet, cond: &[f64], q: &[f64]) -> f64 {
+    let c = model.work_thermal.specific_heat;
+    (0..work.len()).map(|a| (cond.get(a).copied().unwrap_or(0.0) + q[a] / (work.rho[a] * c)).abs()).fold(0.0, f64::max)
 }
 
 /// Re-solves the flow when it is due (called before the time step is chosen, so that the
@@ -265,36 +275,24 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     let first_tracer = if st.tracer.is_empty() { Vec::new() } else { advection::sample_all(model, &snap, &st.tracer.x, c0) };
     cache.stats.profile.sampling_s += t_s.elapsed().as_secs_f64();
     // Heating of each particle: the solve's beta 2 mu D:D (nodal right after the solve; else
-    // sampled in the pin's frame where the particle now is), scaled down by mu(T_a)/mu_solve,a
-    // where the particle has softened since. Sampling the power density, not D:D times the
-    // particle's own mu, keeps the heat consistent with the tool power across the steep
-    // viscosity layer at the pin (a cold particle next to the soft layer would otherwise take
-    // the layer's strain rate at its own, 100x larger, viscosity).
+    // sampled in the pin's frame where the particle now is); `heat.rs` scales it down by
+    // mu(T_a)/mu_solve,a in every sub-step where the particle has softened since the solve.
+    // Sampling the power density, not D:D times the particle's own mu, keeps the heat consistent
+    // with the tool power across the steep viscosity layer at the pin (a cold particle next to
+    // the soft layer would otherwise take the layer's strain rate at its own, 100x larger,
+    // viscosity).
     let t_h = clock();
     let law = &model.law;
     let fresh = cache.since_solve == 0;
-    let heat_q: Vec<f64> = {
-        use rayon::prelude::*;
-        let w = &st.work;
-        let (qn, mus) = (&cache.q, &cache.mu_solve);
-        (0..w.len())
-            .into_par_iter()
-            .map(|a| {
-                if fresh {
-                    return qn[a];
-                }
-                let mu = law.mu_at(w.temp[a], w.strain_rate[a], w.x[a]);
-                first[a].1 * (mu / mus[a]).min(1.0)
-            })
-            .collect()
-    };
+    let heat_q: Vec<f64> = if fresh { cache.q.clone() } else { first.iter().map(|f| f.1).collect() };
     for a in 0..st.work.len() {
         st.work.mu[a] = law.mu_at(st.work.temp[a], st.work.strain_rate[a], st.work.x[a]);
     }
-    let rc = model.work_thermal.density * model.work_thermal.specific_heat;
-    cache.heat_rate_max = heat_q.iter().fold(0.0f64, |m, &q| m.max(q / rc));
     let weights = pair_weights::pair_weights(model, &st.work, [&st.tool, &st.wall], nb);
-    let (heat, loss) = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, &heat_q, dt);
+    let hs = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, &heat_q, &cache.mu_solve, dt);
+    let (heat, loss) = (hs.heat, hs.loss);
+    cache.heat_rate_max = net_rate_max(model, &st.work, &hs.cond_rate, &hs.q_last);
+    cache.cond_rate = hs.cond_rate;
     cache.stats.profile.heat_s += t_h.elapsed().as_secs_f64();
     let t_sh = clock();
     let shift = advection::plan_shift(model, q.shifting, dt, &st.work, &weights, &nb.ww, &first);

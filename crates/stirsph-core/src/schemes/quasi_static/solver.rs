@@ -60,6 +60,14 @@
 //! divergence were transposes, 6 with both: the two asymmetries of the discretisation, not E
 //! nor the sparsification, set the iteration count.
 //!
+//! Tried and rejected (weld 0.5 mm, first 0.3 s, 2026-12-14): a symmetric stabilisation block in
+//! A itself, tau_ab = eps h^2 / sqrt(mu_a mu_b) or 2 eps h^2 / (mu_a + mu_b) instead of the
+//! row's eps h^2 / mu_a. The q-q block of S is then exactly A's, yet BiCGSTAB stalled at its cap
+//! in 6 of 18 (geometric) and 3 of 9 (arithmetic) solves, which fell back to the LU: the soft
+//! particles' own rows lose most of their stabilisation next to stiff ones. Kept: tau_a.
+//! `linear_tolerance` 1e-7 instead of 1e-10 (weld 0.5 mm, 9 s, 184 solves): 13% fewer BiCGSTAB
+//! iterations (5206 against 5960), the six probe temperatures within 0.5 K; kept at 1e-10.
+//!
 //! Environment: `STIRSPH_QS_TIMING=1` prints the time of each part of each solve;
 //! `STIRSPH_QS_COMPARE=1` as above (diagnostic: it adds a full LU to every solve).
 use faer::dyn_stack::{self, MemBuffer, MemStack};
@@ -76,7 +84,8 @@ use rayon::prelude::*;
 use super::assembly::System;
 use crate::case::LinearSolverKind;
 
-/// Relative residual at which a solve is accepted (10 TOL after the iteration).
+/// Default relative residual of the iteration (`solver.quasi_static.linear_tolerance`); a solve
+/// is accepted below 10 times the tolerance.
 pub const TOL: f64 = 1e-10;
 /// Most BiCGSTAB iterations of a reused LU before a fresh one is made (`"lu"`).
 pub const MAX_IT: usize = 40;
@@ -278,9 +287,17 @@ pub struct LinearSolver {
     pub lu_fallbacks: u64,
     /// Most BiCGSTAB iterations of the LDL^T path (MAX_IT_KRYLOV; tests lower it).
     pub max_krylov_iterations: Option<usize>,
+    /// Relative residual of the iteration (TOL when None; `flow.rs` sets the case's).
+    pub tolerance: Option<f64>,
     /// Iterations of the last solve with a fresh LDL^T, and whether the next solve refactorises.
     fresh_iterations: usize,
     refactor_due: bool,
+}
+
+impl LinearSolver {
+    fn tol(&self) -> f64 {
+        self.tolerance.unwrap_or(TOL)
+    }
 }
 
 fn norm(v: &[f64]) -> f64 {
@@ -477,7 +494,7 @@ impl LinearSolver {
                 let mut x = Mat::from_fn(n, 1, |i, _| self.last_x[i]);
                 let rhs = Mat::from_fn(n, 1, |i, _| b[i]);
                 let mut params = BicgParams::default();
-                params.rel_tolerance = TOL;
+                params.rel_tolerance = self.tol();
                 params.max_iters = MAX_IT;
                 let par = Par::rayon(0);
                 let mut mem = MemBuffer::new(bicgstab_scratch(id, &pre, &op, 1, par));
@@ -490,7 +507,7 @@ impl LinearSolver {
                         if timing {
                             eprintln!("BiCGSTAB with the stale LU: {} iterations, residual {rel:.2e}, {:.3} s", info.iter_count, t1.elapsed().as_secs_f64());
                         }
-                        if rel < 10.0 * TOL && x.iter().all(|v| v.is_finite()) {
+                        if rel < 10.0 * self.tol() && x.iter().all(|v| v.is_finite()) {
                             self.reused += 1;
                             self.last_x = x.clone();
                             return Ok((x, rel));
@@ -629,7 +646,7 @@ impl LinearSolver {
         let id = IdentityPrecond { dim: n };
         let rhs = Mat::from_fn(n, 1, |i, _| sys.rhs[i]);
         let mut params = BicgParams::default();
-        params.rel_tolerance = TOL;
+        params.rel_tolerance = self.tol();
         params.max_iters = max_it;
         let mut mem = MemBuffer::new(bicgstab_scratch(id, &pre, &op, 1, par));
         match bicgstab(x.as_mut(), id, &pre, &op, rhs.as_ref(), params, |_| {}, par, MemStack::new(&mut mem)) {
@@ -663,7 +680,7 @@ impl LinearSolver {
             if timing {
                 eprintln!("ldlt-bicgstab, last LDL^T: {it} iterations {:.3} s, residual {rel:.2e}{}", t0.elapsed().as_secs_f64(), if conv { "" } else { " (not converged: fresh LDL^T)" });
             }
-            if conv && rel < 10.0 * TOL && finite(&x) {
+            if conv && rel < 10.0 * self.tol() && finite(&x) {
                 self.ldlt_reused += 1;
                 if it > self.fresh_iterations + STALE_EXTRA {
                     self.refactor_due = true;
@@ -698,7 +715,7 @@ impl LinearSolver {
                 if conv { "" } else { " (not converged)" }
             );
         }
-        if !conv || !(rel < 10.0 * TOL) || !finite(&x) {
+        if !conv || !(rel < 10.0 * self.tol()) || !finite(&x) {
             return Err(format!("BiCGSTAB: {it} iterations, residual {rel:.2e}"));
         }
         Ok((xs, rel, total))

@@ -369,3 +369,39 @@ fn ldlt_bicgstab_falls_back_to_the_lu_and_counts_it() {
     ld.solve(&sys, LdltBicgstab, true).unwrap();
     assert_eq!((ld.ldlt_solves, ld.lu_fallbacks, ld.factorisations), (1, 1, 1));
 }
+
+/// The heat limit bounds the net temperature change of a step (heating, conduction, losses; the
+/// plastic heating is self-limiting inside the step, `heat.rs`): on a coarse weld, no step
+/// changes a particle's temperature by much more than heating_dT_max (the bound uses the last
+/// step's rates), the limit binds in the start-up and lets go once conduction carries the heat.
+#[test]
+fn heat_limit_bounds_the_temperature_change_of_each_step() {
+    let mut c = default_case();
+    c.solver.scheme = SchemeKind::QuasiStatic;
+    c.particles.dx = 1.0e-3;
+    c.solver.end_time = 0.4;
+    let dt_max = c.solver.quasi_static.heating_dt_max;
+    let mut sim = Simulation::new(c).unwrap();
+    let (mut worst, mut heat_bound, mut adv_bound) = (0.0f64, 0u64, 0u64);
+    while sim.state.time < 0.4 - 1e-12 {
+        let before = sim.state.work.temp.clone();
+        let ids = sim.state.work.id.clone();
+        sim.advance(0.4, 0.0).unwrap();
+        // Particles are reordered at some solves: compare by id.
+        let mut old = std::collections::HashMap::new();
+        for (i, id) in ids.iter().enumerate() {
+            old.insert(*id, before[i]);
+        }
+        let w = &sim.state.work;
+        let d = (0..w.len()).map(|i| (w.temp[i] - old[&w.id[i]]).abs()).fold(0.0, f64::max);
+        worst = worst.max(d);
+        match sim.last_limit {
+            5 => heat_bound += 1,
+            4 => adv_bound += 1,
+            _ => {}
+        }
+    }
+    eprintln!("heat limit: worst |dT| per step {worst:.2} K (heating_dT_max {dt_max} K), {heat_bound} heat-bound and {adv_bound} advection-bound steps");
+    assert!(worst < 2.0 * dt_max, "{worst} K in one step");
+    assert!(heat_bound > 0 && adv_bound > 0, "{heat_bound} / {adv_bound}");
+}
