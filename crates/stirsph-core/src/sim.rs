@@ -130,9 +130,16 @@ impl Simulation {
         if self.qs.is_some() {
             let q = &self.case.solver.quasi_static;
             return vec![
-                format!("every {} steps: neighbour search, Picard loop on mu(T, eps_eq) around the sparse Stokes solve (faer LU, reused as preconditioner), pressure gauge, loads, heating", q.refresh_every),
-                "time step: min(advection_cfl h / |v|max, advection_angle_max / |omega|, heating_dT_max / max heating rate)".into(),
-                "heat: sub-cycled conduction + plastic heating beta 2 mu D:D + losses".into(),
+                format!(
+                    "every {} steps: neighbour search, Picard loop on mu(T, eps_eq) around the sparse Stokes solve ({}), pressure gauge, loads, heating",
+                    q.refresh_every,
+                    match q.linear_solver {
+                        crate::case::LinearSolverKind::LdltBicgstab => "BiCGSTAB preconditioned by faer's LDL^T of the symmetric part, kept between solves; sparse LU fallback",
+                        crate::case::LinearSolverKind::Lu => "faer sparse LU, kept as BiCGSTAB preconditioner",
+                    }
+                ),
+                "time step: min(advection_cfl h / |v|max, advection_angle_max / |omega|, heating_dT_max / max |dT/dt|)".into(),
+                "heat: sub-cycled conduction + plastic heating beta 2 mu D:D (falling with mu(T) in each sub-step) + losses".into(),
                 "advection: midpoint rule in the solved field carried with the pin; particle shifting".into(),
                 "move tool particles by the motion program (eq 54); translate walls".into(),
                 "energy ledger, loads on the tool, stability checks".into(),
