@@ -21,15 +21,30 @@ use crate::model::Model;
 use crate::neighbors::NeighborList;
 use crate::particles::ParticleSet;
 use crate::physics::losses::{edge_loss, face_loss};
+use crate::schemes::neighbors::SetNeighbors;
 
-/// Number of sub-steps for a step dt.
+use super::tool_heat::{tool_rates, work_from_tool, ToolHeat};
+
+/// Number of sub-steps for a step dt (the workpiece's and a conducting tool's diffusion limits).
 pub fn substeps(model: &Model, dt: f64) -> usize {
-    let th = model.work_thermal;
-    if th.conductivity <= 0.0 {
+    let lim = [Some(model.work_thermal), model.tool_thermal]
+        .into_iter()
+        .flatten()
+        .filter(|th| th.conductivity > 0.0)
+        .map(|th| model.cfl_thermal * model.h * model.h * th.density * th.specific_heat / th.conductivity)
+        .fold(f64::INFINITY, f64::min);
+    if lim.is_infinite() {
         return 1;
     }
-    let lim = model.cfl_thermal * model.h * model.h * th.density * th.specific_heat / th.conductivity;
     ((dt / lim).ceil() as usize).max(1)
+}
+
+/// A conducting tool in the step: its particles, the step's lists and coefficients
+/// (`tool_heat.rs`).
+pub struct ToolStep<'a> {
+    pub set: &'a mut ParticleSet,
+    pub nb: &'a SetNeighbors,
+    pub c: &'a ToolHeat,
 }
 
 /// What one call applied: heat generated and lost (W/m, averaged over the step, exactly as
@@ -45,7 +60,7 @@ pub struct HeatStep {
 /// `q` is the solve's heating per unit volume (W/m3) of every workpiece particle and `mu_ref`
 /// the viscosity it was computed with (empty: q is held over the step); `kappa` the step's
 /// conduction coefficients kappa_ab over `ww` (`pair_weights.rs`; empty without conduction).
-pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, kappa: &[f64], q: &[f64], mu_ref: &[f64], dt: f64) -> HeatStep {
+pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, kappa: &[f64], q: &[f64], mu_ref: &[f64], mut tool: Option<ToolStep>, dt: f64) -> HeatStep {
     let n = substeps(model, dt);
     let ds = dt / n as f64;
     let th = model.work_thermal;
@@ -61,6 +76,7 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
     let mut q_last = vec![0.0; work.len()];
     for _ in 0..n {
         let w: &ParticleSet = work;
+        let tool_rates = tool.as_ref().map(|t| tool_rates(model, w, t.set, t.nb, t.c));
         let rates: Vec<(f64, f64, f64)> = (0..w.len())
             .into_par_iter()
             .map(|a| {
@@ -71,6 +87,9 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
                     for (kab, &b) in kappa[lo..hi].iter().zip(&ww.indices[lo..hi]) {
                         cond += kab * (ta - w.temp[b as usize]);
                     }
+                }
+                if let Some(t) = tool.as_ref() {
+                    cond += work_from_tool(t.nb, t.c, w, t.set, a);
                 }
                 let mut loss = 0.0;
                 if edge[a] > 0.0 {
@@ -91,6 +110,12 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
             cond_rate[a] = rate;
             q_last[a] = qa;
             loss_e += ds * l;
+        }
+        if let (Some(t), Some(r)) = (tool.as_mut(), tool_rates) {
+            for (b, rb) in r.into_iter().enumerate() {
+                t.set.temp[b] += ds * rb;
+                t.set.dtemp[b] = rb;
+            }
         }
     }
     HeatStep { heat: heat_e / dt, loss: loss_e / dt, cond_rate, q_last }

@@ -15,7 +15,7 @@
 //!
 //! Files: `geometry` (operator weights), `assembly` (the linear system), `solver` (LDL^T-
 //! preconditioned BiCGSTAB, sparse LU), `flow` (Picard, gauge, loads, heating), `advection` (snapshot, RK2, shifting),
-//! `heat` (sub-cycled conduction).
+//! `heat` (sub-cycled conduction), `tool_heat` (a conducting tool).
 pub mod advection;
 pub mod assembly;
 pub mod flow;
@@ -24,6 +24,7 @@ pub mod grid_field;
 pub mod heat;
 pub mod pair_weights;
 pub mod solver;
+pub mod tool_heat;
 
 #[cfg(test)]
 mod tests;
@@ -263,9 +264,10 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     let t_nb = clock();
     let mut lists = cache.step_lists.take().unwrap_or_else(|| NeighborCache::new(SKIN_FRACTION));
     let before = lists.builds;
-    lists.get(model, &st.work, &st.tool, &st.wall, false);
+    let tool_thermal = model.tool_thermal.is_some();
+    lists.get(model, &st.work, &st.tool, &st.wall, tool_thermal);
     cache.stats.profile.step_neighbour_builds += lists.builds - before;
-    let nb = lists.get(model, &st.work, &st.tool, &st.wall, false);
+    let nb = lists.get(model, &st.work, &st.tool, &st.wall, tool_thermal);
     cache.stats.profile.step_neighbours_s += t_nb.elapsed().as_secs_f64();
     // First stage of the midpoint rule and the heating of each particle, sampled together at the
     // start of the step in the pin's frame.
@@ -289,7 +291,9 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
         st.work.mu[a] = law.mu_at(st.work.temp[a], st.work.strain_rate[a], st.work.x[a]);
     }
     let weights = pair_weights::pair_weights(model, &st.work, [&st.tool, &st.wall], nb);
-    let hs = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, &heat_q, &cache.mu_solve, dt);
+    let th = tool_heat::tool_heat(model, &st.work, &st.tool, nb);
+    let tool = th.as_ref().map(|c| heat::ToolStep { set: &mut st.tool, nb, c });
+    let hs = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, &heat_q, &cache.mu_solve, tool, dt);
     let (heat, loss) = (hs.heat, hs.loss);
     cache.heat_rate_max = net_rate_max(model, &st.work, &hs.cond_rate, &hs.q_last);
     cache.cond_rate = hs.cond_rate;

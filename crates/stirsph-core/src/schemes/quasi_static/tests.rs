@@ -405,3 +405,51 @@ fn heat_limit_bounds_the_temperature_change_of_each_step() {
     assert!(worst < 2.0 * dt_max, "{worst} K in one step");
     assert!(heat_bound > 0 && adv_bound > 0, "{heat_bound} / {adv_bound}");
 }
+
+/// A conducting tool (`tool_heat.rs`): on a coarse weld the pin warms up and heat flows into it;
+/// the exchange alone (one heat step with no heating and no losses, from a hot workpiece)
+/// conserves the energy the ledger stores, workpiece plus tool, to rounding.
+#[test]
+fn conducting_tool_takes_heat_and_conserves_energy() {
+    let mut c = default_case();
+    c.solver.scheme = SchemeKind::QuasiStatic;
+    c.particles.dx = 1.0e-3;
+    c.tool.thermal = crate::case::ToolThermal::Conducting;
+    c.solver.end_time = 0.3;
+    let mut sim = Simulation::new(c.clone()).unwrap();
+    sim.advance(0.3, f64::INFINITY).unwrap();
+    let t0 = sim.model.t0;
+    let hottest = sim.state.tool.temp.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let stored = crate::ledger::stored_heat(&sim.model, &sim.state);
+    let tool_only = stored - {
+        let mut s = sim.state.clone();
+        s.tool.temp.iter_mut().for_each(|t| *t = t0);
+        crate::ledger::stored_heat(&sim.model, &s)
+    };
+    eprintln!("conducting tool: hottest tool particle {:.1} C, heat in the tool {tool_only:.1} J/m of {:.1} J/m generated; ledger mismatch {:.2e}", hottest - 273.15, sim.ledger.heat_j, sim.ledger.mismatch());
+    assert!(hottest > t0 + 10.0, "the pin must warm up: {hottest} K");
+    assert!(tool_only > 0.01 * sim.ledger.heat_j, "{tool_only} J/m");
+
+    // The exchange alone: hot workpiece, cold tool, no heating, no losses.
+    c.thermal.h_edge = 0.0;
+    let mut sim = Simulation::new(c).unwrap();
+    let st = &mut sim.state;
+    st.work.temp.iter_mut().for_each(|t| *t = t0 + 300.0);
+    let before = crate::ledger::stored_heat(&sim.model, st);
+    let nb = crate::schemes::neighbors::build(&sim.model, &st.work, &st.tool, &st.wall, true);
+    let w = super::pair_weights::pair_weights(&sim.model, &st.work, [&st.tool, &st.wall], &nb);
+    let th = super::tool_heat::tool_heat(&sim.model, &st.work, &st.tool, &nb).unwrap();
+    let zero = vec![0.0; st.work.len()];
+    let tool = Some(super::heat::ToolStep { set: &mut st.tool, nb: &nb, c: &th });
+    let hs = super::heat::advance_heat(&sim.model, &mut st.work, &nb.ww, &w.kappa, &zero, &[], tool, 0.05);
+    let after = crate::ledger::stored_heat(&sim.model, &sim.state);
+    let moved = crate::ledger::stored_heat(&sim.model, &sim.state) - {
+        let mut s = sim.state.clone();
+        s.tool.temp.iter_mut().for_each(|t| *t = t0);
+        crate::ledger::stored_heat(&sim.model, &s)
+    };
+    eprintln!("exchange: {moved:.3} J/m into the tool, stored before {before:.6e} after {after:.6e} J/m");
+    assert_eq!((hs.heat, hs.loss), (0.0, 0.0));
+    assert!(moved > 1.0, "{moved} J/m");
+    assert!(((after - before) / moved).abs() < 1e-10, "{} of the exchange", (after - before) / moved);
+}
