@@ -61,6 +61,8 @@ pub enum EquationOfState {
 pub enum ViscousForm {
     /// Morris et al. (1997) with the harmonic-mean viscosity: (mu/rho) Laplacian v, second-moment accurate.
     Morris,
+    /// Morris plus grad(mu).(grad v)^T (`physics/viscous_full_stress.rs`): div(mu (grad v + grad v^T)) / rho for div v = 0.
+    FullStress,
     /// Eq 49 with Cleary's 2(d+2) normalisation (consistent with mu Laplacian v).
     Cleary,
     /// Eq 49 exactly as printed (coefficient 4 mu_a mu_b/(mu_a+mu_b)).

@@ -11,10 +11,14 @@ pub mod continuity;
 pub mod losses;
 pub mod plastic_heating;
 pub mod pressure;
+pub mod tool_frame_loads;
 pub mod velocity_gradient;
 pub mod viscous_cleary;
+pub mod viscous_full_stress;
 pub mod viscous_morris;
 pub mod xsph;
 
 #[cfg(test)]
 mod tests_conservation;
+#[cfg(test)]
+mod tests_viscous_full_stress;

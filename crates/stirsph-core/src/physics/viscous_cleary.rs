@@ -13,12 +13,12 @@ use crate::case::ViscousForm;
 use crate::vec2::{dot, scale, V2};
 
 /// The coefficient kappa: 2(d+2) for Cleary's form, 2 for the form printed in eq 49 (0 for the
-/// Morris form, which has no kappa).
+/// Morris and full-stress forms, which have no kappa).
 pub fn kappa(form: ViscousForm, dim: usize) -> f64 {
     match form {
         ViscousForm::Cleary => 2.0 * (dim as f64 + 2.0),
         ViscousForm::Printed => 2.0,
-        ViscousForm::Morris => 0.0,
+        ViscousForm::Morris | ViscousForm::FullStress => 0.0,
     }
 }
 

@@ -5,6 +5,11 @@
 //! Units: the pair terms give physical accelerations; the momentum equation divides them by the
 //! inertia scaling s (a = F / (s m)); the artificial viscosity is written directly in the scaled
 //! system (it uses the scaled wave speed c_eff). Heat is never scaled.
+//!
+//! The tool's loads (torque, force, power) take the viscous part of its pair forces in its rigid
+//! frame (`physics/tool_frame_loads.rs`); the momentum equation and the heating keep the lab-frame
+//! pair force. Moving walls' power is that of the lab-frame pair forces (a translating wall's
+//! frame gives the same relative velocities).
 use rayon::prelude::*;
 
 use crate::case::{BoundaryVelocity, LossEdges};
@@ -19,11 +24,15 @@ use crate::physics::continuity::continuity;
 use crate::physics::losses::{edge_loss, face_loss};
 use crate::physics::plastic_heating::plastic_heating;
 use crate::physics::pressure::pressure_acc;
+use crate::physics::tool_frame_loads::{tool_frame_relative_velocity, wall_arm};
 use crate::physics::velocity_gradient::{equivalent_strain_rate, velocity_gradient};
+use crate::physics::viscous_full_stress::{corrected_gradient, correction_term, invert_correction};
 use crate::case::ViscousForm;
+use crate::material::ViscosityLaw;
 use crate::physics::viscous_cleary::{harmonic_mean, viscous_acc};
 use crate::physics::viscous_morris::viscous_acc_morris;
 use crate::physics::xsph::xsph;
+use crate::schemes::full_stress::{boundary_pair_mu, full_stress_terms};
 use crate::schemes::neighbors::SetNeighbors;
 use crate::vec2::{add, cross, dot, norm, scale, sub, V2};
 
@@ -57,15 +66,15 @@ struct Out {
 }
 
 /// Pair geometry computed once per pair.
-struct Pair {
-    x_ab: V2,
-    r2: f64,
-    w: f64,
-    grad: V2,
+pub(crate) struct Pair {
+    pub(crate) x_ab: V2,
+    pub(crate) r2: f64,
+    pub(crate) w: f64,
+    pub(crate) grad: V2,
 }
 
 #[inline(always)]
-fn pair(model: &Model, xa: V2, xb: V2) -> Pair {
+pub(crate) fn pair(model: &Model, xa: V2, xb: V2) -> Pair {
     let x_ab = model.periodic.min_image(sub(xa, xb));
     let r2 = dot(x_ab, x_ab);
     let r = r2.sqrt();
@@ -74,11 +83,11 @@ fn pair(model: &Model, xa: V2, xb: V2) -> Pair {
 }
 
 /// A boundary set as the workpiece loop sees it.
-struct Boundary<'a> {
-    set: &'a ParticleSet,
-    list: &'a NeighborList,
+pub(crate) struct Boundary<'a> {
+    pub(crate) set: &'a ParticleSet,
+    pub(crate) list: &'a NeighborList,
     /// Distance of a workpiece point from this boundary's surface, and of a boundary particle behind it.
-    geometry: BoundaryGeometry,
+    pub(crate) geometry: BoundaryGeometry,
     /// Conducts heat with the workpiece (conducting tool).
     thermal: Option<crate::material::Thermal>,
     /// Loads on this boundary are the tool's.
@@ -88,7 +97,7 @@ struct Boundary<'a> {
 }
 
 #[derive(Clone, Copy)]
-enum BoundaryGeometry {
+pub(crate) enum BoundaryGeometry {
     Pin { centre: V2, radius: f64, velocity: V2, omega: f64 },
     Walls(WallShape),
 }
@@ -96,7 +105,7 @@ enum BoundaryGeometry {
 impl BoundaryGeometry {
     /// (d_A, d_B): distances of the workpiece point and the boundary particle from the surface.
     #[inline(always)]
-    fn distances(&self, xa: V2, xb: V2) -> (f64, f64) {
+    pub(crate) fn distances(&self, xa: V2, xb: V2) -> (f64, f64) {
         match *self {
             BoundaryGeometry::Pin { centre, radius, .. } => (norm(sub(xa, centre)) - radius, radius - norm(sub(xb, centre))),
             BoundaryGeometry::Walls(w) => (w.inner_distance(xa), w.outer_distance(xb)),
@@ -104,7 +113,7 @@ impl BoundaryGeometry {
     }
     /// The wall's rigid velocity at a workpiece point (the boundary particle's own for walls).
     #[inline(always)]
-    fn wall_velocity_at(&self, xa: V2, v_b: V2) -> V2 {
+    pub(crate) fn wall_velocity_at(&self, xa: V2, v_b: V2) -> V2 {
         match *self {
             BoundaryGeometry::Pin { centre, velocity, omega, .. } => add(velocity, [-omega * (xa[1] - centre[1]), omega * (xa[0] - centre[0])]),
             BoundaryGeometry::Walls(_) => v_b,
@@ -128,12 +137,15 @@ pub fn update_viscosity(model: &Model, work: &mut ParticleSet, tool: &ParticleSe
             BoundaryGeometry::Pin { centre: scale(c, 1.0 / n), radius: pin.radius, velocity: pin.motion.velocity, omega: pin.motion.omega }
         });
         let wall_geometry = model.walls.map(BoundaryGeometry::Walls);
+        // Full stress: the corrected gradient (`physics/viscous_full_stress.rs`), the one E uses.
+        let corrected = model.viscous_form == ViscousForm::FullStress;
         let rates: Vec<f64> = (0..work.len())
             .into_par_iter()
             .map(|a| {
                 let xa = work.x[a];
                 let va = work.v[a];
                 let mut l = [[0.0; 2]; 2];
+                let mut b_m = [[0.0; 2]; 2];
                 let mut acc = |set: &ParticleSet, list: &NeighborList, geom: Option<BoundaryGeometry>| {
                     for &b in list.row(a) {
                         let b = b as usize;
@@ -148,9 +160,11 @@ pub fn update_viscosity(model: &Model, work: &mut ParticleSet, tool: &ParticleSe
                             _ => sub(set.v[b], va),
                         };
                         let g = velocity_gradient(set.mass[b] / set.rho[b], v_ba, p.grad);
+                        let c = correction_term(set.mass[b] / set.rho[b], p.grad, p.x_ab);
                         for i in 0..2 {
                             for j in 0..2 {
                                 l[i][j] += g[i][j];
+                                b_m[i][j] += c[i][j];
                             }
                         }
                     }
@@ -158,6 +172,9 @@ pub fn update_viscosity(model: &Model, work: &mut ParticleSet, tool: &ParticleSe
                 acc(work, &nb.ww, None);
                 acc(tool, &nb.wt, pin_geometry);
                 acc(wall, &nb.wl, wall_geometry);
+                if corrected {
+                    l = corrected_gradient(l, invert_correction(b_m));
+                }
                 equivalent_strain_rate(l)
             })
             .collect();
@@ -179,7 +196,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
     let beta = model.beta;
     let h = model.h;
     let wt = model.work_thermal;
-    let morris = model.viscous_form == ViscousForm::Morris;
+    let morris = matches!(model.viscous_form, ViscousForm::Morris | ViscousForm::FullStress);
     // The viscous pair term of the chosen form (physical acceleration of a due to b).
     let visc = |m_b: f64, rho_a: f64, rho_b: f64, mu_bar: f64, v_ab: V2, p: &Pair| -> V2 {
         if morris {
@@ -207,6 +224,8 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
     }
 
     let w: &ParticleSet = work;
+    // Full stress: E_a / rho_a, added to the Morris acceleration (`schemes/full_stress.rs`).
+    let full = if model.viscous_form == ViscousForm::FullStress && model.flow && !matches!(model.law, ViscosityLaw::Constant(_)) { full_stress_terms(model, w, &nb.ww, &boundaries) } else { Vec::new() };
     let outs: Vec<Out> = {
         let boundaries = &boundaries;
         (0..w.len())
@@ -261,25 +280,31 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                     let a_p = pressure_acc(set.mass[b], pr_a, pr_b, p.grad);
                     let pi = pi_ab(model.alpha_av, model.c_eff, h, v_ab, p.x_ab, p.r2, eta2, rho_a, rho_b);
                     let a_av = artificial_viscosity_acc(set.mass[b], pi, p.grad);
-                    let v_visc = if extrapolate {
+                    let beta_m = if extrapolate {
                         let (d_a, d_b) = bd.geometry.distances(xa, xb);
-                        let beta_m = morris_beta(d_a, d_b, d_min);
-                        viscous_relative_velocity(beta_m, va, v_b, bd.geometry.wall_velocity_at(xa, v_b))
+                        morris_beta(d_a, d_b, d_min)
                     } else {
-                        v_ab
+                        1.0
                     };
-                    let a_v = visc(set.mass[b], rho_a, rho_b, mu_a, v_visc, &p);
+                    let v_wall_a = bd.geometry.wall_velocity_at(xa, v_b);
+                    let v_visc = if extrapolate { viscous_relative_velocity(beta_m, va, v_b, v_wall_a) } else { v_ab };
+                    // full stress: mu continued to the pair midpoint (`schemes/full_stress.rs`)
+                    let mu_ab = full.get(a).map_or(mu_a, |fs| boundary_pair_mu(mu_a, fs.grad_mu, p.x_ab));
+                    let a_v = visc(set.mass[b], rho_a, rho_b, mu_ab, v_visc, &p);
                     o.heat += plastic_heating(beta, 1.0, a_v, v_ab);
                     acc_phys = add(acc_phys, add(a_p, a_v));
                     acc_av = add(acc_av, a_av);
-                    // The force this boundary particle applies to a; the drive supplies it.
-                    let f = add(scale(add(a_p, a_v), m_a), scale(a_av, m_a * s));
-                    o.power += dot(f, v_b);
-                    if bd.is_tool {
+                    if let (true, BoundaryGeometry::Pin { centre, radius, .. }) = (bd.is_tool, bd.geometry) {
+                        // The tool's loads from its pair forces in its rigid frame
+                        // (`physics/tool_frame_loads.rs`); the power follows from them below.
+                        let a_v_tool = visc(set.mass[b], rho_a, rho_b, mu_ab, tool_frame_relative_velocity(beta_m, va, v_wall_a), &p);
+                        let f = add(scale(add(a_p, a_v_tool), m_a), scale(a_av, m_a * s));
                         o.force = add(o.force, f);
-                        if let BoundaryGeometry::Pin { centre, .. } = bd.geometry {
-                            o.torque += cross(sub(xb, centre), f);
-                        }
+                        o.torque += cross(wall_arm(sub(xb, centre), p.x_ab, radius), f);
+                    } else {
+                        // The force this boundary particle applies to a; the drive supplies it.
+                        let f = add(scale(add(a_p, a_v), m_a), scale(a_av, m_a * s));
+                        o.power += dot(f, v_b);
                     }
                     if let Some(th) = bd.thermal {
                         cond += conduction(set.mass[b] / wt.density, rho_a, wt.conductivity, th.conductivity, t_a, set.temp[b], p.x_ab, p.r2, eta2, p.grad);
@@ -298,6 +323,9 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                 }
             }
 
+            if let Some(fs) = full.get(a) {
+                acc_phys = add(acc_phys, fs.acc);
+            }
             if let Some(shape) = model.walls {
                 let len = match model.loss_edges {
                     LossEdges::All => shape.edge_length(xa, model.dx),
@@ -334,6 +362,10 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
         loads.power += o.power;
         loads.force = add(loads.force, o.force);
         loads.torque += o.torque;
+    }
+    if let Some(pin) = model.pin {
+        // P = T omega + F . V: the power of the tool-frame loads.
+        loads.power += loads.torque * pin.motion.omega + dot(loads.force, pin.motion.velocity);
     }
     boundary_rates(model, tool, work, &nb.tw, &nb.tt, model.tool_thermal, false);
     boundary_rates(model, wall, work, &nb.lw, &NeighborList::default(), None, model.periodic.x.is_none());

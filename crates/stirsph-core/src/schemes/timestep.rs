@@ -58,7 +58,7 @@ pub fn stable_dt(model: &Model, work: &ParticleSet) -> (f64, usize) {
 /// Stiffness factor g of the viscous form relative to mu Laplacian v (see the module doc).
 pub fn viscous_stiffness(model: &Model) -> f64 {
     match model.viscous_form {
-        ViscousForm::Morris => 1.0,
+        ViscousForm::Morris | ViscousForm::FullStress => 1.0,
         ViscousForm::Cleary | ViscousForm::Printed => 3.0 * model.kappa / (2.0 * (model.dim as f64 + 2.0)),
     }
 }
