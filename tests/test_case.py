@@ -165,6 +165,14 @@ def test_bad_enum_with_suggestion():
     assert message.endswith('did you mean "quasi-static"?')
 
 
+def test_bad_viscous_form_names_the_key():
+    message = error_of({"solver": {"viscous_form": "fullstress"}})
+    assert_names(message, "solver.viscous_form", '"fullstress"',
+                 'one of "morris", "full-stress", "cleary", "printed"', "-")
+    assert message.endswith('did you mean "full-stress"?')
+    assert C.resolve_case({"solver": {"viscous_form": "full-stress"}})["solver"]["viscous_form"] == "full-stress"
+
+
 def test_out_of_range():
     assert_names(error_of({"solver": {"xsph": 1.5}}), "solver.xsph", "1.5", "in [0, 1]", "-")
     assert_names(error_of({"particles": {"h_over_dx": 0.5}}), "particles.h_over_dx", "0.5",

@@ -25,21 +25,19 @@ class TaylorCouette(VerifyCase):
 with the extrapolated wall velocity, cubic spline, h = 1.3 dx); rho = 1000 kg/m3 (the steady
 state does not depend on it; Re = 3.8e-6), 30 particles across the gap on concentric rings.
 
-**The torque bound is missed, by design of the default viscous form.** u_theta is within 0.22%,
-but the torque is 0.509 of the exact one. The Morris form is a Laplacian operator: its pair force
-lies along v_ab, so the traction the tool particles exchange with the fluid is mu grad(v).n,
-without the mu grad(v)^T.n half of the stress. For Taylor-Couette flow the velocity
-A r + B / r is harmonic, so the profile is right whatever the split, but the wall traction of
-the Laplacian stress is mu (du/dr) instead of mu (du/dr - u/r): its torque is
-(R1^2 + R2^2) / (2 R2^2) = 0.531 of the exact one. Measured: 0.509 at dx = 0.25 mm, 0.518 at
-dx = 0.167 mm (the fine run), approaching 0.531. It is not the boundary extrapolation, the
-rings or the kernel: with `solver.viscous_form = "cleary"` (pair force along x_ab, exact
-angular momentum, the full stress) the same run gives u_theta within 0.32% and the torque at
-0.898 of the exact one, the lattice factor of Cleary's fourth-moment form (0.86-0.93 of the
-viscosity, docs/model.md). Neither form meets 2%: that needs a full-stress operator with a
-second-moment-accurate normalisation (e.g. the stress form sum m_b (tau_a/rho_a^2 +
-tau_b/rho_b^2) . grad W with a corrected gradient), not in this version. The quasi-static
-scheme's solve meets both bounds (`taylor-couette-qs`)."""
+u_theta is within 0.22% and the torque +0.18% (bound 2%): the torque, force and power are those
+of the tool pairs' forces with their viscous part in the tool's rigid frame,
+v'_aB = beta (v_a - v_tool(x_a)), and the arm at the pair midpoint projected on the pin surface
+(`physics/tool_frame_loads.rs`, as the quasi-static scheme's loads). The Morris form is a
+Laplacian operator, whose traction mu dv/dn is not objective: with the same pair forces in the
+lab frame the torque was 0.509 of the exact one (0.518 at dx = 0.167 mm), approaching
+(R1^2 + R2^2) / (2 R2^2) = 0.531, the ratio of the Laplacian-stress traction mu du/dr to the
+full-stress one mu (du/dr - u/r) for u = A r + B / r; in the frame of the no-slip pin the two are
+equal. The velocity field is right either way (A r + B / r is harmonic), and the momentum
+equation keeps the lab-frame pair force. The fine run (dx = 0.167 mm) gives +0.35%, as the
+quasi-static scheme (+0.18%, +0.35%): the torque error is small but does not fall with dx, so
+the fine run's "does better" check fails while both runs are more than five times inside the
+bound (the torque moves 0.85% per 0.01 mm of R1, verification.md)."""
     order_metric = "u_theta_l2"
     fine_factors = (1.5,)
     u_bound, torque_bound = 0.01, 0.02
@@ -102,19 +100,23 @@ class TaylorCouetteVariableMu(TaylorCouette):
     name, label, title = "taylor-couette-variable-mu", "V4b", "Taylor-Couette, mu ~ r^-2"
     u_bound, torque_bound = 0.02, 0.03
     fine_factors = (1.5,)
-    notes = """Settings: as V4 (Morris viscous form, extrapolated wall velocity, gauge equation of
-state, no XSPH), mu(r) = mu1 (r/R1)^-2 by the `radial-power` law (`[material.radial_power]`), run to 4e-6 s.
+    notes = """Settings: as V4 (extrapolated wall velocity, gauge equation of state, no XSPH) but with
+`solver.viscous_form = "full-stress"`, set in the case file; mu(r) = mu1 (r/R1)^-2 by the
+`radial-power` law (`[material.radial_power]`), run to 4e-6 s.
 
 This case tells a Laplacian-form viscous operator from a full-stress one: where mu varies,
-div(mu (grad v + grad v^T)) has the term grad(mu).(grad v)^T, which both of the scheme's
-forms (Morris, Cleary) leave out (docs/model.md). **Both bounds are missed, by design of the
-operator**: the Morris sum tends to div(mu grad v), whose azimuthal component for
-mu ~ r^-2 gives u'' - u'/r - u/r^2 = 0, i.e. u = C1 r^(1+sqrt 2) + C2 r^(1-sqrt 2), not the
-exact W r ln(R2/r)/ln(R2/R1). The SPH profile follows that Laplacian-form solution (0.47%
-from it at the default 30 particles across, 2.4% at 15 across, against 32% from the exact one;
-tests/test_verify_taylor_couette.py),
-and the torque carries the Laplacian-stress error of V4 besides. Meeting V4b needs a
-full-stress viscous operator; the quasi-static scheme has one (`taylor-couette-variable-mu-qs`)."""
+div(mu (grad v + grad v^T)) has the term grad(mu).(grad v)^T, which the Morris and Cleary forms
+leave out. With the default Morris form the SPH profile solves div(mu grad v) = 0, whose
+azimuthal component for mu ~ r^-2 gives u'' - u'/r - u/r^2 = 0, i.e.
+u = C1 r^(1+sqrt 2) + C2 r^(1-sqrt 2), not the exact W r ln(R2/r)/ln(R2/R1): u_theta 32% off
+(0.47% from that Laplacian-form solution at the default 30 particles across; at 15 across 33%
+off, tool-frame torque +74%; tests/test_verify_taylor_couette.py). The full-stress form adds
+E_a = grad(mu).(grad v)^T from the corrected velocity gradient and grad mu
+(`physics/viscous_full_stress.rs`), with the boundary pairs' mu continued to the pair midpoint,
+as the quasi-static operator: u_theta 0.23% and torque +1.5% at the default dx (bounds 2% and
+3%), 0.14% and +1.2% at dx = 0.167 mm. The torque is taken in the tool frame as in V4. Full stress is
+not the explicit scheme's default (V3 is worse with it, docs/model.md), so this case selects it:
+it is the form for flows where mu varies in space across the flow."""
 
     def check_exponent(self, case):
         rp = case["material"]["radial_power"]
@@ -173,10 +175,11 @@ class TaylorCouetteVariableMuQS(TaylorCouetteVariableMu):
     name, base = "taylor-couette-variable-mu-qs", "taylor-couette-variable-mu"
     title = "Taylor-Couette, mu ~ r^-2, quasi-static scheme"
     overrides = QUASI_STATIC
-    notes = """Settings: V4b's case file unchanged (to 4e-6 s: 20 steps, 4 solves, 1 LU) with
-`solver.scheme = "quasi-static"` and its defaults, as V4 with the quasi-static scheme. Its default
-full-stress operator carries grad(mu).(grad v)^T, which both explicit forms leave out, so this
-entry meets the bounds the explicit one misses: u_theta 0.56% on the line (the solved field
+    notes = """Settings: V4b's case file unchanged (to 4e-6 s: 20 steps, 1 solve, no LU) with
+`solver.scheme = "quasi-static"` and its defaults, as V4 with the quasi-static scheme (the file's
+`solver.viscous_form` is an explicit-scheme key). Its default full-stress operator carries
+grad(mu).(grad v)^T, as the explicit scheme's `full-stress` form: u_theta 0.52% on the line (0.56% in the previous report, with a re-solve every 5 steps and the LU
+solver; the solved field
 0.067% particle-weighted, `quasi_static/tests.rs`; the difference is the sampling next to the
 pin after a step, described under V4 with the quasi-static scheme), torque +1.5% (bound 3%),
 +1.2% at the fine dx = 0.167 mm. With `solver.quasi_static.viscous_operator = "laplacian"`

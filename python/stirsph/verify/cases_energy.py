@@ -8,7 +8,8 @@ supplied over it less the change of the kinetic energy (time integrals ``heat_J_
 identity only at steady state; with the explicit scheme's inertia scaling s (4e8 here) the
 kinetic energy of the scaled system, s/2 sum m v^2, still swings by about 1% of the work over
 the window, so that part, which is not heat at steady state, is taken out; the raw ratio is
-quoted in the description (1.011 at the reduced size of the test, 1.0025 at the default).
+quoted in the description (with the tool loads in the lab frame, before they moved to the tool
+frame: 1.011 at the reduced size of the test, 1.0025 at the default).
 
 ``energy-balance-qs`` runs the same case file with the quasi-static scheme: no inertia, so the
 kinetic energy is zero (the ledger reports 0) and the ratio is the raw heat / (beta x work).
@@ -31,14 +32,20 @@ class EnergyBalance(VerifyCase):
     notes = """Settings: those of cases/paper-validation.toml (inertia scaling 4e8, gauge equation of state,
 Gaussian kernel, the timesli-2012-al material, the default Morris viscous form and XSPH 0.5) at
 dx = 1 mm for 2 s. The ledger closes to rounding (the heating is derived from the viscous pair
-force itself, docs/model.md). The raw ratio heat / (beta x tool work) over [1, 2] s is 1.0025;
-with the change of the scaled kinetic energy removed 1.0002. T_max reaches 500 C and the scaled
-Reynolds number 455 (a warning): this run checks the bookkeeping, not the weld. The fine run
-(dx = 0.8 mm) gives 0.0022 for the heat ratio, above the default run's 0.0002, so its "fine
-does better" check fails: this metric measures how steady the window is (the elastic energy of
-the weakly compressible particles and the scaled kinetic energy still swing by a few 0.1% of the
-work), not a discretisation error, and does not converge in dx; both runs are within the
-bound."""
+force itself, docs/model.md). T_max reaches 500 C and the scaled Reynolds number 455 (a
+warning): this run checks the bookkeeping, not the weld.
+
+**The heat check is missed: heat = 0.558 x beta x (tool work - kinetic energy change)
+(0.590 at the fine dx = 0.8 mm).** The tool's torque and force are taken in its rigid frame
+(`physics/tool_frame_loads.rs`), which V4 needs: with them in the lab frame the V4 torque was
+0.509 of the exact one. The heating is the dissipation of the Morris pair forces in the lab
+frame, the Laplacian-form dissipation mu grad v : grad v, which is not objective: it balanced the
+lab-frame tool power exactly (1.0002 here before the change), but both were those of the
+Laplacian stress (0.53 of the full-stress torque and power for V4). Against the tool-frame power
+the heating is as far off as the lab-frame torque was. Meeting this check needs an objective
+heating (beta 2 mu D:D, the quasi-static scheme's, which misses it at this resolution for another
+reason: the entry below) or a full-stress pair operator whose dissipation is 2 mu D:D; neither is
+in this version."""
     fine_factors = (1.25,)
     order_metric = "heat_vs_beta_work"
 
@@ -92,9 +99,9 @@ before anything heats up: the first solve, at uniform cold mu, gives heat / (bet
 tests/test_verify_quasi_static.py), and in V4 it is -1.7% at dx = 0.25 mm (docs/model.md). It
 is not the heating transient, a stale field between re-solves or shifting: over [1, 2] s the
 ratio is 0.657, about its value at the first solve, and 0.683 with shifting off. The explicit
-scheme meets this check because its heating is derived from the viscous pair force itself; the
-quasi-static one would need a heating consistent with its discrete operator, or dx well below
-R1 / 10.
+scheme, whose heating is derived from its lab-frame pair forces, misses it too since its tool
+loads are taken in the tool frame (the entry above); the quasi-static one would need a heating
+consistent with its discrete operator, or dx well below R1 / 10.
 
 The ledger closes within the bound (mismatch 4.0e-3; 1.2e-3 at dx = 0.8 mm). It is not
 rounding: the residual is the temperature correction of particle shifting (T += dr . grad T,
