@@ -12,8 +12,8 @@
 //! quasi-static operator's rule, as the Morris ghost velocity continues v linearly through the
 //! wall ([`boundary_pair_mu`]). Where mu varies across the first layer (V4b: 9% over dx/2) mu_a
 //! misstates the wall traction. Measured on V4b at dx = 0.5 mm (torque error): mu_a -17.6%; this
-//! rule +2.4%; the law itself at the midpoint +12.5% (the linear continuation is the one that
-//! goes with the linear ghost velocity).
+//! rule +2.4%; the law itself at the midpoint +12.5%. That the linear continuation fits best,
+//! as the ghost velocity is a linear continuation too, is measured here, not derived.
 //!
 //! Where the law is uniform (`viscosity_law = "constant"`) E = 0 exactly and the pass is skipped.
 //! With this form the strain rate of strain-rate laws (`rates::update_viscosity`) also takes the
