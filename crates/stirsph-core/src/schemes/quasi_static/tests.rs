@@ -246,8 +246,9 @@ fn heated_couette_against_finite_differences() {
     eprintln!("heated Couette: {} particles, {} steps, L2 of T - T0 vs FD {err:.3e}; mean rise SPH {mean_sph:.3} K, FD {mean_fd:.3} K; heat/(beta P) - 1 = {r:.3e}; ledger mismatch {:.3e}", w.len(), sim.state.steps, sim.ledger.mismatch());
     assert!(err < 0.01, "T rise L2 error {err}");
     assert!(r.abs() < 0.01, "energy balance {r}");
-    // Closes to the temperature correction of particle shifting (measured 1.0e-6).
-    assert!(sim.ledger.mismatch().abs() < 1e-4, "ledger {}", sim.ledger.mismatch());
+    // Shifting's temperature correction is conservative (`advection::apply_shift`): the ledger
+    // closes to rounding (1.0e-6 before the fixer).
+    assert!(sim.ledger.mismatch().abs() < 1e-9, "ledger {}", sim.ledger.mismatch());
 }
 
 /// Largest |grid-sampled - fitted| velocity over the workpiece particles (each moved by a
@@ -429,6 +430,9 @@ fn conducting_tool_takes_heat_and_conserves_energy() {
     eprintln!("conducting tool: hottest tool particle {:.1} C, heat in the tool {tool_only:.1} J/m of {:.1} J/m generated; ledger mismatch {:.2e}", hottest - 273.15, sim.ledger.heat_j, sim.ledger.mismatch());
     assert!(hottest > t0 + 10.0, "the pin must warm up: {hottest} K");
     assert!(tool_only > 0.01 * sim.ledger.heat_j, "{tool_only} J/m");
+    // With the tool's heat stored and shifting conservative, the weld's ledger closes to rounding
+    // (-3.0e-3 before the shifting fixer, all of it from the shifting correction).
+    assert!(sim.ledger.mismatch().abs() < 1e-9, "ledger {}", sim.ledger.mismatch());
 
     // The exchange alone: hot workpiece, cold tool, no heating, no losses.
     c.thermal.h_edge = 0.0;
