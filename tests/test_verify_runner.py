@@ -43,3 +43,24 @@ def test_every_sampling_line_is_sampled():
 
     case = load_case(CASES_DIR / "rosenthal.toml")
     assert [e.lines for e in events(case) if e.lines] == [[0, 1]]
+
+
+def test_docs_of_a_partial_run_replace_only_its_cases():
+    from stirsph.verify.registry import by_name
+    from stirsph.verify.report import splice
+
+    def page(values):
+        rows, secs = [], []
+        for name, v in values.items():
+            vc = by_name(name)
+            rows.append(f"| {vc.label} `{vc.name}` | `l2` | {v} | 0.01 | yes |")
+            secs.append(f"## {vc.label} {vc.title} (`cases/verify/{vc.case_file.name}`)\n\nvalue {v}\n")
+        return "# V\n\n| case | metric | value | bound | passed |\n|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n" + "\n".join(secs)
+
+    old = page({"couette": "1", "poiseuille": "2"})
+    new = page({"poiseuille": "3"})
+    out = splice(old, new, ["poiseuille"])
+    assert out == page({"couette": "1", "poiseuille": "3"})
+    # A case the old page lacks is added.
+    out = splice(page({"couette": "1"}), new, ["poiseuille"])
+    assert "| V2 `poiseuille` | `l2` | 3 |" in out and "value 3" in out and "value 1" in out

@@ -70,7 +70,8 @@ def build_parser() -> argparse.ArgumentParser:
     ver.add_argument("--no-run", dest="run", action="store_false",
                      help="evaluate the runs already in the output folder instead of running")
     ver.add_argument("--docs", action="store_true",
-                     help="then write docs/validation.md (and docs/validation/) from the reports")
+                     help="then write docs/validation.md (and docs/validation/) from the reports; "
+                          "with NAMEs, only those cases' rows and sections are replaced")
     ver.set_defaults(func=cmd_verify)
     return parser
 
@@ -135,10 +136,11 @@ def cmd_verify(args: argparse.Namespace) -> int:
     from .verify import report, runner
 
     result = runner.verify(args.names or None, fine=args.fine, out=args.out, run=args.run)
-    if args.docs:
-        path = report.write_docs(args.out)
-        print(f"wrote {path}")
     names = [runner.by_name(n).name for n in args.names] if args.names else None
+    if args.docs:
+        # A run of some cases replaces only their rows and sections of the page.
+        path = report.write_docs(args.out, only=names)
+        print(f"wrote {path}")
     ok = runner.all_passed(result, names)
     print(f"verification: {'every bound passed' if ok else 'some bounds FAILED'}; "
           f"reports in {args.out}")

@@ -93,13 +93,60 @@ def validation_text(runs: Path, figures_rel: str = "validation") -> tuple[str, l
     return "\n".join(out), copies
 
 
-def write_docs(runs: str | Path = "runs/verify", docs: str | Path = DOCS) -> Path:
+def _section(text: str, head: str) -> tuple[int, int] | None:
+    """(start, end) of the section that starts with the line ``head`` (to the next ``## ``)."""
+    i = text.find(head)
+    if i < 0:
+        return None
+    j = text.find("\n## ", i + 1)
+    return i, (len(text) if j < 0 else j + 1)
+
+
+def splice(old: str, new: str, names: list[str]) -> str:
+    """``old`` (a page written by ``validation_text``) with the summary rows and the sections of
+    the cases ``names`` taken from ``new``; every other case is kept as it was. A case that
+    ``old`` lacks is appended (its rows after the table, its section at the end)."""
+    import re
+
+    for vc in CASES:
+        if vc.name not in names:
+            continue
+        row = re.compile(rf"^\| {re.escape(vc.label)} `{re.escape(vc.name)}` \|.*\n", re.M)
+        new_rows = "".join(m.group(0) for m in row.finditer(new))
+        olds = list(row.finditer(old))
+        if olds:
+            old = old[:olds[0].start()] + new_rows + old[olds[-1].end():]
+        else:
+            table_end = old.find("\n\n", old.find("| case | metric |"))
+            old = old[:table_end + 1] + new_rows + old[table_end + 1:]
+        head = f"## {vc.label} {vc.title} (`cases/verify/{vc.case_file.name}`)\n"
+        n_sec = _section(new, head)
+        if n_sec is None:
+            continue
+        o_sec = _section(old, head)
+        text = new[n_sec[0]:n_sec[1]]
+        if o_sec is None:
+            old = old.rstrip("\n") + "\n\n" + text
+        else:
+            old = old[:o_sec[0]] + text + old[o_sec[1]:]
+    return old
+
+
+def write_docs(runs: str | Path = "runs/verify", docs: str | Path = DOCS,
+               only: list[str] | None = None) -> Path:
+    """Writes docs/validation.md from the reports under ``runs``. With ``only`` (the names of
+    the cases just run), only their rows, sections and figures are replaced, so that a partial
+    run keeps the other cases' results on the page."""
     runs, docs = Path(runs), Path(docs)
     text, copies = validation_text(runs)
+    page = docs / "validation.md"
+    if only is not None and page.is_file():
+        text = splice(page.read_text(encoding="utf-8"), text, only)
+        copies = [(src, name) for src, name in copies if name in {f"{n}.png" for n in only}]
     (docs / "validation").mkdir(parents=True, exist_ok=True)
     for src, name in copies:
         shutil.copyfile(src, docs / "validation" / name)
-    return sio.atomic_write_text(docs / "validation.md", text)
+    return sio.atomic_write_text(page, text)
 
 
 if __name__ == "__main__":
