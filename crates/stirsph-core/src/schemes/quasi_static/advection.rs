@@ -223,3 +223,30 @@ pub fn apply_shift(model: &Model, work: &mut ParticleSet, plan: &[(V2, f64)]) {
         work.temp[a] += dtemp - fix * dtemp.abs();
     }
 }
+
+/// Fraction of dx outside the pin's radius where a particle that crossed into the pin is put
+/// back (`keep_out_of_pin`).
+pub const PIN_CLEARANCE: f64 = 0.1;
+
+/// Non-penetration of the pin: a particle (workpiece or tracer) that the step has carried inside
+/// the pin's radius R (the effective wall of the tool particles, which sit from half a spacing
+/// inside it) is put back on the same ray at R + PIN_CLEARANCE dx. The midpoint rule's radial
+/// error and shifting move a few particles of the layer at the pin across R by a fraction of dx;
+/// without this a particle that got deeper stayed inside the rotating tool, took its shear and
+/// overheated (dx = 0.2 mm: 17 particles up to 6 dx deep by t = 2 s, T_max 666 C at 9 s).
+/// Returns how many particles were put back.
+pub fn keep_out_of_pin(model: &Model, set: &mut ParticleSet, centre: V2) -> u64 {
+    let Some(pin) = model.pin else { return 0 };
+    let r_min = pin.radius + PIN_CLEARANCE * model.dx;
+    let mut n = 0;
+    for x in set.x.iter_mut() {
+        let d = sub(*x, centre);
+        let r = norm(d);
+        if r < pin.radius {
+            let dir = if r > 0.0 { scale(d, 1.0 / r) } else { [1.0, 0.0] };
+            *x = add(centre, scale(dir, r_min));
+            n += 1;
+        }
+    }
+    n
+}

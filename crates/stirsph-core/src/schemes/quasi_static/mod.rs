@@ -11,7 +11,8 @@
 //!    assemble, solve (BiCGSTAB preconditioned by an LDL^T kept between solves)}, pressure gauge, loads, heating;
 //!    the solved cloud becomes the snapshot the particles move with;
 //! 2. heat over dt (sub-cycled conduction + plastic heating + losses);
-//! 3. advection by the snapshot's field (midpoint rule), shifting, tool and walls moved.
+//! 3. advection by the snapshot's field (midpoint rule), shifting, particles that crossed into
+//!    the pin put back outside it, tool and walls moved.
 //!
 //! Files: `geometry` (operator weights), `assembly` (the linear system), `solver` (LDL^T-
 //! preconditioned BiCGSTAB, sparse LU), `flow` (Picard, gauge, loads, heating), `advection` (snapshot, RK2, shifting),
@@ -72,6 +73,11 @@ pub struct QsStats {
     #[serde(default)]
     pub lu_fallbacks: u64,
     pub solve_wall_s: f64,
+    /// Workpiece particles and tracers put back out of the pin (`advection::keep_out_of_pin`).
+    #[serde(default)]
+    pub pin_corrections: u64,
+    #[serde(default)]
+    pub pin_corrections_tracers: u64,
     pub last: SolveReport,
     /// Wall time per part of the scheme (s), summed over the run.
     pub profile: QsProfile,
@@ -312,6 +318,9 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     }
     cache.stats.profile.advection_s += t_a.elapsed().as_secs_f64();
     advection::apply_shift(model, &mut st.work, &shift);
+    let c1 = centre(model, t1);
+    cache.stats.pin_corrections += advection::keep_out_of_pin(model, &mut st.work, c1);
+    cache.stats.pin_corrections_tracers += advection::keep_out_of_pin(model, &mut st.tracer, c1);
     cache.step_lists = Some(lists);
     place_boundaries(model, st, t1);
     {

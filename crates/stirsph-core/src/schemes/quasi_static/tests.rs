@@ -457,3 +457,26 @@ fn conducting_tool_takes_heat_and_conserves_energy() {
     assert!(moved > 1.0, "{moved} J/m");
     assert!(((after - before) / moved).abs() < 1e-10, "{} of the exchange", (after - before) / moved);
 }
+
+/// Non-penetration (`advection::keep_out_of_pin`): after every step of a coarse weld no workpiece
+/// particle or tracer lies inside the pin's radius.
+#[test]
+fn no_particle_ends_a_step_inside_the_pin() {
+    let mut c = default_case();
+    c.solver.scheme = SchemeKind::QuasiStatic;
+    c.particles.dx = 1.0e-3;
+    c.solver.end_time = 1.0;
+    let mut sim = Simulation::new(c).unwrap();
+    let mut worst = f64::INFINITY;
+    while sim.state.time < 1.0 - 1e-12 {
+        sim.advance(1.0, 0.0).unwrap();
+        let pin = sim.model.pin.unwrap();
+        let cen = pin.motion.centre(sim.state.time);
+        for x in sim.state.work.x.iter().chain(&sim.state.tracer.x) {
+            worst = worst.min(norm([x[0] - cen[0], x[1] - cen[1]]) - pin.radius);
+        }
+    }
+    let q = sim.stats.quasi_static.as_ref().unwrap();
+    eprintln!("closest approach to the pin {:.3} dx; {} particles and {} tracers put back", worst / 1e-3, q.pin_corrections, q.pin_corrections_tracers);
+    assert!(worst >= 0.0, "{worst}");
+}
