@@ -88,24 +88,28 @@ class EnergyBalanceQS(EnergyBalance):
 `solver.scheme = "quasi-static"` and its defaults; the file's inertia scaling and equation of
 state are explicit-scheme keys and do not apply. The scheme has no inertia, so the ledger's
 kinetic energy is zero and the second check is the raw heat / (beta x tool work) over [1, 2] s.
-695 steps (all bound by the heating limit, 10 K per step), 157 solves, 35 LUs.
+With the defaults of 2026-12-14 (refresh every 20 steps, advection CFL 0.5, the net-rate heat
+limit): 929 steps, mostly advection-bound, and 47 solves.
 
-**The heat check is missed: heat = 0.657 x beta x tool work (0.798 at the fine dx = 0.8 mm).**
-The heating is beta 2 mu D:D of the solved field's corrected velocity gradient, the power is the
-torque and force of the tool pairs; they agree only to the discretisation error of D:D next to
-the pin, which at this resolution (R1 = 2.5 dx, Gaussian support 3.9 dx) is large. It is there
-before anything heats up: the first solve, at uniform cold mu, gives heat / (beta x power) =
-0.671 at dx = 1 mm, 0.918 at 0.5 mm and 0.982 at 0.25 mm (0.638 at 1.25 mm, 0.883 at 0.625 mm:
-tests/test_verify_quasi_static.py), and in V4 it is -1.7% at dx = 0.25 mm (docs/model.md). It
-is not the heating transient, a stale field between re-solves or shifting: over [1, 2] s the
-ratio is 0.657, about its value at the first solve, and 0.683 with shifting off. The explicit
-scheme, whose heating is derived from its lab-frame pair forces, misses it too since its tool
-loads are taken in the tool frame (the entry above); the quasi-static one would need a heating
-consistent with its discrete operator, or dx well below R1 / 10.
+**The heat check is missed: heat / (beta x tool work) - 1 = -0.209 (-0.089 at the fine dx =
+0.8 mm).** With the older defaults (refresh every 5 steps and on a 30% change of mu, CFL 0.2,
+a limit on the heating alone) it was -0.343 and -0.202: the ratio moves with the settings
+by as much as its distance from 1, so at this resolution it is set by the discretisation, not
+by one term. The heating is beta 2 mu D:D of the solved field's corrected velocity gradient,
+the power is the torque and force of the tool pairs; they agree only to the discretisation
+error next to the pin, which at this resolution (R1 = 2.5 dx, Gaussian support 3.9 dx) is large.
+It is there before anything heats up: the first solve, at uniform cold mu, gives heat / (beta x
+power) = 0.671 at dx = 1 mm, 0.918 at 0.5 mm and 0.982 at 0.25 mm (0.638 at 1.25 mm, 0.883 at
+0.625 mm: tests/test_verify_quasi_static.py), and in V4 it is -1.7% at dx = 0.25 mm
+(docs/model.md). On the 9-s paper weld the heat changes by 0.6% between dx = 0.8 and 0.4 mm
+while the tool work changes by 15% (bench/RESULTS.md): the torque, not the heat, is the
+unconverged side. The explicit scheme, whose heating is derived from its lab-frame pair
+forces, misses the check too since its tool loads are taken in the tool frame (the entry above);
+the quasi-static one would need a heating consistent with its discrete operator, or dx well
+below R1 / 10.
 
-The ledger closes within the bound (mismatch 4.0e-3; 1.2e-3 at dx = 0.8 mm). It is not
-rounding: the residual is the temperature correction of particle shifting (T += dr . grad T,
-not conservative); with `solver.quasi_static.shifting = 0` the same run closes to -3.8e-16."""
+The ledger closes to rounding (1.3e-15; 2.1e-15 at dx = 0.8 mm) since shifting's temperature
+correction is made conservative (`advection::apply_shift`; before, it left 4.0e-3)."""
 
 
 CASES = [EnergyBalance(), EnergyBalanceQS()]
