@@ -371,16 +371,22 @@ fn ldlt_bicgstab_falls_back_to_the_lu_and_counts_it() {
     assert_eq!((ld.ldlt_solves, ld.lu_fallbacks, ld.factorisations), (1, 1, 1));
 }
 
+/// The paper weld at dx = 1 mm with the quasi-static scheme, to `end` s.
+fn coarse_qs_weld(end: f64) -> Case {
+    let mut c = default_case();
+    c.solver.scheme = SchemeKind::QuasiStatic;
+    c.particles.dx = 1.0e-3;
+    c.solver.end_time = end;
+    c
+}
+
 /// The heat limit bounds the net temperature change of a step (heating, conduction, losses; the
 /// plastic heating is self-limiting inside the step, `heat.rs`): on a coarse weld, no step
 /// changes a particle's temperature by much more than heating_dT_max (the bound uses the last
 /// step's rates), the limit binds in the start-up and lets go once conduction carries the heat.
 #[test]
 fn heat_limit_bounds_the_temperature_change_of_each_step() {
-    let mut c = default_case();
-    c.solver.scheme = SchemeKind::QuasiStatic;
-    c.particles.dx = 1.0e-3;
-    c.solver.end_time = 0.4;
+    let c = coarse_qs_weld(0.4);
     let dt_max = c.solver.quasi_static.heating_dt_max;
     let mut sim = Simulation::new(c).unwrap();
     let (mut worst, mut heat_bound, mut adv_bound) = (0.0f64, 0u64, 0u64);
@@ -412,11 +418,8 @@ fn heat_limit_bounds_the_temperature_change_of_each_step() {
 /// conserves the energy the ledger stores, workpiece plus tool, to rounding.
 #[test]
 fn conducting_tool_takes_heat_and_conserves_energy() {
-    let mut c = default_case();
-    c.solver.scheme = SchemeKind::QuasiStatic;
-    c.particles.dx = 1.0e-3;
+    let mut c = coarse_qs_weld(0.3);
     c.tool.thermal = crate::case::ToolThermal::Conducting;
-    c.solver.end_time = 0.3;
     let mut sim = Simulation::new(c.clone()).unwrap();
     sim.advance(0.3, f64::INFINITY).unwrap();
     let t0 = sim.model.t0;
@@ -462,10 +465,7 @@ fn conducting_tool_takes_heat_and_conserves_energy() {
 /// particle or tracer lies inside the pin's radius.
 #[test]
 fn no_particle_ends_a_step_inside_the_pin() {
-    let mut c = default_case();
-    c.solver.scheme = SchemeKind::QuasiStatic;
-    c.particles.dx = 1.0e-3;
-    c.solver.end_time = 1.0;
+    let c = coarse_qs_weld(1.0);
     let mut sim = Simulation::new(c).unwrap();
     let mut worst = f64::INFINITY;
     while sim.state.time < 1.0 - 1e-12 {
