@@ -7,6 +7,7 @@
 pub mod artificial_viscosity;
 pub mod boundary_velocity;
 pub mod conduction_cleary_monaghan;
+pub mod laplacian_moment;
 pub mod continuity;
 pub mod losses;
 pub mod plastic_heating;

@@ -5,7 +5,9 @@
 //! mu_bar_ab = 2 mu_a mu_b / (mu_a + mu_b).
 //!
 //! It tends to (mu/rho) Laplacian v and depends on the second moment of the kernel only, so on a
-//! regular lattice at h = 1.3 dx it is within about 1% of the continuum for shear, where Cleary's
+//! regular lattice at h = 1.3 dx it is within about 1% of the continuum for shear (exact after
+//! the second-moment renormalisation of `laplacian_moment.rs`, which `schemes/rates.rs` applies
+//! through mu_bar), where Cleary's
 //! form (`viscous_cleary`, fourth moment) gives 0.86 (cubic spline) or 0.93 (Gaussian) of the
 //! viscosity (`tests_viscous_lattice.rs`). The pair force is along v_ab, not x_ab: it conserves
 //! linear momentum exactly but angular momentum only to discretisation error (measured in

@@ -15,6 +15,7 @@ use crate::model::Model;
 use crate::neighbors::NeighborList;
 use crate::particles::ParticleSet;
 use crate::physics::boundary_velocity::morris_beta;
+use crate::physics::laplacian_moment::{clamp_moment, moment_term, pair_factor};
 use crate::physics::viscous_cleary::harmonic_mean;
 use crate::schemes::neighbors::SetNeighbors;
 use crate::vec2::{add, dot, norm, omega_cross, scale, sub, V2};
@@ -30,7 +31,9 @@ pub enum Side {
 #[derive(Clone, Copy, Debug)]
 pub struct WorkNb {
     pub b: u32,
-    /// Morris coefficient c_ab = -2 V_b mu_ab (x_ab . grad W)/(r^2 + eta^2) > 0: -div(mu grad v)_a ~ sum_b c_ab (v_a - v_b).
+    /// Morris coefficient c_ab = -2 kappa_ab V_b mu_ab (x_ab . grad W)/(r^2 + eta^2) > 0:
+    /// -div(mu grad v)_a ~ sum_b c_ab (v_a - v_b); kappa_ab = 2 / (m_a + m_b) renormalises the
+    /// second moment (`physics/laplacian_moment.rs`).
     pub c: f64,
     /// 2 V_b (x_ab . grad W)/(r^2 + eta^2) < 0: Lap f_a ~ sum_b lap (f_a - f_b).
     pub lap: f64,
@@ -48,7 +51,8 @@ pub struct WorkNb {
 pub struct BndNb {
     pub side: Side,
     pub b: u32,
-    /// c_ab with mu_a (full-stress: mu extrapolated to the pair midpoint), as for workpiece pairs.
+    /// c_ab with mu_a (full-stress: mu extrapolated to the pair midpoint) and kappa = 1 / m_a, as
+    /// for workpiece pairs.
     pub c: f64,
     /// Morris factor beta = 1 + d_B / max(d_A, dx/2) (1 for prescribed boundary velocity).
     pub beta: f64,
@@ -124,6 +128,7 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
     let extrapolate = model.boundary_velocity == BoundaryVelocity::Extrapolated;
     let d_min = 0.5 * model.dx;
     let _ = t;
+    let moment = laplacian_moments(model, work, bd, nb);
     (0..work.len())
         .into_par_iter()
         .map(|a| {
@@ -148,7 +153,7 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
                         b_w[i][j] -= vgrad[i] * x_ab[j];
                     }
                 }
-                let c = -harmonic_mean(mu_a, mu[bu]) * lap;
+                let c = -harmonic_mean(mu_a, mu[bu]) * lap * pair_factor(moment[a], moment[bu]);
                 ops.work.push(WorkNb { b, c, lap, g_all: [0.0; 2], g_w: [0.0; 2], vgrad, x_ab });
             }
             b_all = add2(b_all, b_w);
@@ -176,7 +181,7 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
                             (beta, set.v[bu], xb)
                         }
                     };
-                    ops.bnd.push(BndNb { side, b, c: -mu_a * lap, beta, vw_a, v_b: set.v[bu], g_all: [0.0; 2], vgrad, x_ab, x_b: x_rel });
+                    ops.bnd.push(BndNb { side, b, c: -mu_a * lap / moment[a], beta, vw_a, v_b: set.v[bu], g_all: [0.0; 2], vgrad, x_ab, x_b: x_rel });
                 }
             };
             if bd.pin.is_some() {
@@ -217,6 +222,38 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
             }
             ops.grad_mu = gmu;
             ops
+        })
+        .collect()
+}
+
+/// Clamped second moment m_a of the Morris Laplacian of every workpiece particle over its whole
+/// support, boundary particles included (`physics/laplacian_moment.rs`).
+pub fn laplacian_moments(model: &Model, work: &ParticleSet, bd: &Boundaries, nb: &SetNeighbors) -> Vec<f64> {
+    let k = model.kernel;
+    let eta2 = model.eta2;
+    let per = model.periodic;
+    (0..work.len())
+        .into_par_iter()
+        .map(|a| {
+            let xa = work.x[a];
+            let mut m = 0.0;
+            let mut add_set = |set: &ParticleSet, list: &NeighborList| {
+                for &b in list.row(a) {
+                    let bu = b as usize;
+                    let x_ab = per.min_image(sub(xa, set.x[bu]));
+                    let r2 = dot(x_ab, x_ab);
+                    let lap = 2.0 * set.mass[bu] / set.rho[bu] * k.f_over_r(r2.sqrt()) * r2 / (r2 + eta2);
+                    m += moment_term(lap, x_ab, model.dim);
+                }
+            };
+            add_set(work, &nb.ww);
+            if bd.pin.is_some() {
+                add_set(bd.tool, &nb.wt);
+            }
+            if bd.walls.is_some() {
+                add_set(bd.wall, &nb.wl);
+            }
+            clamp_moment(m)
         })
         .collect()
 }

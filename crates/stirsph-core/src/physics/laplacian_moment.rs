@@ -1,0 +1,96 @@
+//! Second-moment renormalisation of the Morris Laplacian (the viscous operator of
+//! `viscous_morris.rs` and of the quasi-static scheme, `schemes/quasi_static/geometry.rs`).
+//!
+//! The Morris Laplacian sum_b L_ab (f_a - f_b), L_ab = -2 V_b (x_ab . grad_a W_ab)/(r_ab^2 + eta^2),
+//! is exact for the quadratic |x - x_a|^2 (Laplacian 2d) only where its second moment
+//!
+//! ```text
+//! m_a = (1 / 2d) sum_b L_ab r_ab^2          (b over every neighbour, boundary particles included)
+//! ```
+//!
+//! is 1. It is not 1 at h = 1.3 dx even on a regular lattice: the eta^2 = 0.01 h^2 of the
+//! denominator takes 1.7% off the nearest pairs, so m = 0.990 on a square lattice with the
+//! Gaussian kernel and 0.9998 with the cubic spline; on the concentric rings of the
+//! Taylor-Couette annulus m = 1.0032 on average (0.994-1.012) at every dx. The bias does not
+//! fall with dx (h / dx is fixed), and the operator acts as a viscosity m mu: the V4 torque error
+//! tended to +0.4% (+0.18%, +0.35%, +0.40% at dx = 0.25, 0.167, 0.125 mm) instead of zero.
+//!
+//! Renormalised pair coefficient (symmetric in a and b, so the operator stays conservative and
+//! the quasi-static Morris block symmetric):
+//!
+//! ```text
+//! L'_ab = kappa_ab L_ab,   kappa_ab = 2 / (m_a + m_b),   m clamped to [1 - M_CLAMP, 1 + M_CLAMP]
+//! ```
+//!
+//! with kappa_aB = 1 / m_a for a boundary particle B (it has no support of its own). The clamp
+//! leaves truncated supports (a free surface, m about 0.5) almost as they were: there the sum is
+//! not a Laplacian whatever its scale. This is the scalar form of the corrected second-derivative
+//! operators of Chen, Beraun & Jih (1999) and Fatehi & Manzari (2011), who correct the full
+//! moment tensor.
+use crate::vec2::V2;
+
+/// Largest correction |m - 1| applied.
+pub const M_CLAMP: f64 = 0.05;
+
+/// Contribution of one pair to m_a: L_ab r^2 / (2 d), with `lap` = 2 V_b (x_ab . grad W)/(r^2 + eta^2) (< 0).
+#[inline(always)]
+pub fn moment_term(lap: f64, x_ab: V2, dim: usize) -> f64 {
+    -lap * (x_ab[0] * x_ab[0] + x_ab[1] * x_ab[1]) / (2.0 * dim as f64)
+}
+
+/// The clamped moment.
+#[inline(always)]
+pub fn clamp_moment(m: f64) -> f64 {
+    if m.is_finite() {
+        m.clamp(1.0 - M_CLAMP, 1.0 + M_CLAMP)
+    } else {
+        1.0
+    }
+}
+
+/// kappa_ab of two clamped moments.
+#[inline(always)]
+pub fn pair_factor(m_a: f64, m_b: f64) -> f64 {
+    2.0 / (m_a + m_b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernel::KernelKind;
+
+    /// On a square lattice the moment is that of the kernel sum (cubic spline 0.9998, Gaussian
+    /// 0.990 at h = 1.3 dx, eta^2 = 0.01 h^2), and the renormalised operator applied to
+    /// f = |x|^2 gives its Laplacian 4 to rounding where the clamp does not act.
+    #[test]
+    fn lattice_moment_and_exact_quadratic() {
+        for (k, expect) in [(KernelKind::CubicSpline, 0.9998), (KernelKind::Gaussian, 0.9904)] {
+            let dx = 1e-3;
+            let h = 1.3 * dx;
+            let kern = crate::kernel::Kernel::new(k, 2, h);
+            let eta2 = 0.01 * h * h;
+            let mut m = 0.0;
+            let mut pairs = Vec::new();
+            for i in -12i32..=12 {
+                for j in -12i32..=12 {
+                    if i == 0 && j == 0 {
+                        continue;
+                    }
+                    let x_ab = [-(i as f64) * dx, -(j as f64) * dx];
+                    let r2 = x_ab[0] * x_ab[0] + x_ab[1] * x_ab[1];
+                    let fr = kern.f_over_r(r2.sqrt());
+                    let lap = 2.0 * dx * dx * fr * r2 / (r2 + eta2);
+                    m += moment_term(lap, x_ab, 2);
+                    pairs.push((lap, r2));
+                }
+            }
+            assert!((m - expect).abs() < 2e-4, "{k:?}: m = {m}");
+            let mc = clamp_moment(m);
+            // sum_b kappa (-lap) (f_b - f_a) with f = |x|^2, f_a = 0 at the origin.
+            let lapf: f64 = pairs.iter().map(|(lap, r2)| -pair_factor(mc, mc) * lap * r2).sum();
+            assert!((lapf - 4.0).abs() < 1e-12, "{k:?}: renormalised Laplacian of |x|^2 = {lapf}");
+        }
+        assert_eq!(clamp_moment(0.5), 1.0 - M_CLAMP);
+        assert_eq!(clamp_moment(f64::NAN), 1.0);
+    }
+}
