@@ -25,7 +25,7 @@ class TaylorCouette(VerifyCase):
 with the extrapolated wall velocity, cubic spline, h = 1.3 dx); rho = 1000 kg/m3 (the steady
 state does not depend on it; Re = 3.8e-6), 30 particles across the gap on concentric rings.
 
-u_theta is within 0.22% and the torque +0.18% (bound 2%): the torque, force and power are those
+u_theta is within 0.22% and the torque +0.13% (bound 2%): the torque, force and power are those
 of the tool pairs' forces with their viscous part in the tool's rigid frame,
 v'_aB = beta (v_a - v_tool(x_a)), and the arm at the pair midpoint projected on the pin surface
 (`physics/tool_frame_loads.rs`, as the quasi-static scheme's loads). The Morris form is a
@@ -34,10 +34,13 @@ lab frame the torque was 0.509 of the exact one (0.518 at dx = 0.167 mm), approa
 (R1^2 + R2^2) / (2 R2^2) = 0.531, the ratio of the Laplacian-stress traction mu du/dr to the
 full-stress one mu (du/dr - u/r) for u = A r + B / r; in the frame of the no-slip pin the two are
 equal. The velocity field is right either way (A r + B / r is harmonic), and the momentum
-equation keeps the lab-frame pair force. The fine run (dx = 0.167 mm) gives +0.35%, as the
-quasi-static scheme (+0.18%, +0.35%): the torque error is small but does not fall with dx, so
-the fine run's "does better" check fails while both runs are more than five times inside the
-bound (the torque moves 0.85% per 0.01 mm of R1, verification.md)."""
+equation keeps the lab-frame pair force. The fine run (dx = 0.167 mm) gives 0.023%.
+
+Before the second-moment renormalisation of the Morris sum (`physics/laplacian_moment.rs`,
+2026-12-14) the torque was +0.18% here and +0.35% at the fine dx, tending to +0.4%: the sum's
+second moment on these concentric rings is 1.0032 on average at every dx (h/dx is fixed), a
+viscosity bias that never fell with dx, and the fine run's "does better" check failed. Each
+pair coefficient is now divided by the mean moment of its pair."""
     order_metric = "u_theta_l2"
     fine_factors = (1.5,)
     u_bound, torque_bound = 0.01, 0.02
@@ -113,8 +116,9 @@ u = C1 r^(1+sqrt 2) + C2 r^(1-sqrt 2), not the exact W r ln(R2/r)/ln(R2/R1): u_t
 off, tool-frame torque +74%; tests/test_verify_taylor_couette.py). The full-stress form adds
 E_a = grad(mu).(grad v)^T from the corrected velocity gradient and grad mu
 (`physics/viscous_full_stress.rs`), with the boundary pairs' mu continued to the pair midpoint,
-as the quasi-static operator: u_theta 0.23% and torque +1.5% at the default dx (bounds 2% and
-3%), 0.14% and +1.2% at dx = 0.167 mm. The torque is taken in the tool frame as in V4. Full stress is
+as the quasi-static operator: u_theta 0.16% and torque +0.79% at the default dx (bounds 2% and
+3%), 0.15% and +0.50% at dx = 0.167 mm (+1.5% and +1.2% before the second-moment
+renormalisation of the Morris sum, V4). The torque is taken in the tool frame as in V4. Full stress is
 not the explicit scheme's default (V3 is worse with it, docs/model.md), so this case selects it:
 it is the form for flows where mu varies in space across the flow."""
 
@@ -150,7 +154,7 @@ explicit-scheme keys (gauge equation of state, XSPH) do not apply. Without inert
 state is the one solve at t = 0. The step is bound by advection (0.2 h / |v|max = 1.3 ms), so
 each 1e-7 s output interval is one step: 10 steps, 2 solves, 1 LU; the particles move 2e-4 dx.
 
-u_theta is measured as for V4, on the `radial` line at the end time: 0.90% at the default
+u_theta is measured as for V4, on the `radial` line at the end time: 0.83% at the default
 dx = 0.25 mm, close to the 1% bound. The solved field is better: 0.31% on the same line at
 t = 0 (0.30% particle-weighted, `quasi_static/tests.rs`). After a step a particle carries the
 velocity it was advected with, the first-order moving-least-squares sample of the solved cloud
@@ -161,11 +165,10 @@ gives 0.90% for the solved field and 2.3% after a step, so the test suite runs t
 the default dx with two steps (tests/test_verify_quasi_static.py). That sample is also the
 velocity the weld's particles are advected with next to the pin.
 
-The torque is +0.18% (bound 2%). The fine run (dx = 0.167 mm) gives +0.35%, docs/model.md
-+0.40% at 0.125 mm: the torque error is small but does not fall with dx, so the fine run's
-"does better" check fails while both runs are more than five times inside the bound. (The
-torque moves 0.85% per 0.01 mm of R1, verification.md; +0.4% is what an effective wall 0.005 mm
-outside R1 would give. Where the offset comes from was not isolated.)"""
+The torque is -0.13% (bound 2%), 0.024% at the fine dx = 0.167 mm (+0.084% at 0.125 mm,
+docs/model.md). Before the second-moment renormalisation of the Morris sum (described under V4)
+it was +0.18%, +0.35% and +0.40%: a constant offset of the effective viscosity (the sum's second
+moment, 1.0032 on these rings), so the fine run's "does better" check failed."""
 
 
 class TaylorCouetteVariableMuQS(TaylorCouetteVariableMu):
@@ -178,11 +181,10 @@ class TaylorCouetteVariableMuQS(TaylorCouetteVariableMu):
     notes = """Settings: V4b's case file unchanged (to 4e-6 s: 20 steps, 1 solve, no LU) with
 `solver.scheme = "quasi-static"` and its defaults, as V4 with the quasi-static scheme (the file's
 `solver.viscous_form` is an explicit-scheme key). Its default full-stress operator carries
-grad(mu).(grad v)^T, as the explicit scheme's `full-stress` form: u_theta 0.52% on the line (0.56% in the previous report, with a re-solve every 5 steps and the LU
-solver; the solved field
-0.067% particle-weighted, `quasi_static/tests.rs`; the difference is the sampling next to the
-pin after a step, described under V4 with the quasi-static scheme), torque +1.5% (bound 3%),
-+1.2% at the fine dx = 0.167 mm. With `solver.quasi_static.viscous_operator = "laplacian"`
+grad(mu).(grad v)^T, as the explicit scheme's `full-stress` form: u_theta 0.41% on the line (the solved field 0.10% particle-weighted, `quasi_static/tests.rs`; the difference is the sampling next to the
+pin after a step, described under V4 with the quasi-static scheme), torque +0.78% (bound 3%),
++0.50% at the fine dx = 0.167 mm (+1.5% and +1.2% before the second-moment renormalisation of
+the Morris sum, V4). With `solver.quasi_static.viscous_operator = "laplacian"`
 u_theta is 34% off (docs/model.md)."""
 
 

@@ -38,6 +38,17 @@ in time to better than that. The error sits where the profiles turn sharply (the
 next to the downstream wall, u below the lid), which a support of h = 1.3 dx smooths; first order
 rather than second points to the wall treatment (Morris extrapolation at the corners, where
 the inner distance is to the nearest edge only) rather than the kernel, not isolated further.
+At 100 across (`stirsph run cases/verify/cavity-re100.toml --set particles.dx=0.01`, 870 s
+on the loaded machine, 2026-12-14, with the second-moment renormalisation of the Morris sum, a
+no-op here: m = 0.9998 for the cubic spline on a lattice) the deviation is 0.0306 at t = 20 s and
+0.0301 at 10 s: it does not fall below about 0.03 with resolution (0.052, 0.029, 0.031 at 50, 75,
+100 across), so refining does not meet the bound. At 100 across the largest deviation is u at
+y = 0.734, the height of Ghia's vortex centre: -0.028 against 0.003 at both times, with u at
+y = 0.617 0.021 low: the SPH vortex centre sits higher than Ghia's, as it does at a lower
+Reynolds number (the Stokes-flow centre is at y = 0.76). Near the lid u changes by up to 0.02
+between 10 and 20 s (y = 0.953: +0.007 then +0.027), the unsteadiness of the weakly compressible
+run. What lowers the effective Reynolds number (the weakly compressible density field at Mach
+0.1, particle disorder, the lid's corners) was not isolated.
 The run is stable only since walls that keep their place enter continuity at rest (before,
 the lid's tangential velocity faked a divergence at its ends and drew a particle out through
 the top-right corner at t = 0.15 s)."""

@@ -35,8 +35,9 @@ dx = 1 mm for 2 s. The ledger closes to rounding (the heating is derived from th
 force itself, docs/model.md). T_max reaches 500 C and the scaled Reynolds number 455 (a
 warning): this run checks the bookkeeping, not the weld.
 
-**The heat check is missed: heat = 0.558 x beta x (tool work - kinetic energy change)
-(0.590 at the fine dx = 0.8 mm).** The tool's torque and force are taken in its rigid frame
+**The heat check is missed: heat = 0.550 x beta x (tool work - kinetic energy change)
+(0.579 at the fine dx = 0.8 mm; 0.558 and 0.590 before the second-moment renormalisation of
+the Morris sum, `physics/laplacian_moment.rs`).** The tool's torque and force are taken in its rigid frame
 (`physics/tool_frame_loads.rs`), which V4 needs: with them in the lab frame the V4 torque was
 0.509 of the exact one. The heating is the dissipation of the Morris pair forces in the lab
 frame, the Laplacian-form dissipation mu grad v : grad v, which is not objective: it balanced the
@@ -91,8 +92,9 @@ kinetic energy is zero and the second check is the raw heat / (beta x tool work)
 With the defaults of 2026-12-14 (refresh every 20 steps, advection CFL 0.5, the net-rate heat
 limit): 929 steps, mostly advection-bound, and 47 solves.
 
-**The heat check is missed: heat / (beta x tool work) - 1 = -0.209 (-0.089 at the fine dx =
-0.8 mm).** With the older defaults (refresh every 5 steps and on a 30% change of mu, CFL 0.2,
+**The heat check is missed: heat / (beta x tool work) - 1 = -0.198 (-0.081 at the fine dx =
+0.8 mm; -0.209 and -0.089 before the second-moment renormalisation of the Morris sum,
+`physics/laplacian_moment.rs`).** With the older defaults (refresh every 5 steps and on a 30% change of mu, CFL 0.2,
 a limit on the heating alone) it was -0.343 and -0.202: the ratio moves with the settings
 by as much as its distance from 1, so at this resolution it is set by the discretisation, not
 by one term. The heating is beta 2 mu D:D of the solved field's corrected velocity gradient,
@@ -106,9 +108,12 @@ while the tool work changes by 15% (bench/RESULTS.md): the torque, not the heat,
 unconverged side. The explicit scheme, whose heating is derived from its lab-frame pair
 forces, misses the check too since its tool loads are taken in the tool frame (the entry above);
 the quasi-static one would need a heating consistent with its discrete operator, or dx well
-below R1 / 10.
+below R1 / 10. A torque from the same corrected velocity gradient as the heating (a domain
+integral over an annulus at the pin, exact in a Stokes flow for any annulus width) was tried and
+is worse: in the weld it depends on the width by 30% (bench/RESULTS.md), because the gradient
+smears the soft layer at the pin over the kernel support.
 
-The ledger closes to rounding (1.3e-15; 2.1e-15 at dx = 0.8 mm) since shifting's temperature
+The ledger closes to rounding (1.8e-15; 3.9e-16 at dx = 0.8 mm) since shifting's temperature
 correction is made conservative (`advection::apply_shift`; before, it left 4.0e-3)."""
 
 

@@ -67,6 +67,11 @@
 //! particles' own rows lose most of their stabilisation next to stiff ones. Kept: tau_a.
 //! `linear_tolerance` 1e-7 instead of 1e-10 (weld 0.5 mm, 9 s, 184 solves): 13% fewer BiCGSTAB
 //! iterations (5206 against 5960), the six probe temperatures within 0.5 K; kept at 1e-10.
+//! GMRES instead of BiCGSTAB (right-preconditioned by the same LDL^T, one cycle of up to 80
+//! iterations; weld 0.5 mm to 3 s, 64 solves, 2026-12-14): 3833 iterations, i.e. 60 applications
+//! of the preconditioner per solve against BiCGSTAB's 2 x 2128 / 64 = 66, 3 LU fallbacks against
+//! none, solve wall 42.3 s against 31.1 s. The preconditioned operator, not the Krylov method,
+//! sets the cost; BiCGSTAB kept.
 //!
 //! Environment: `STIRSPH_QS_TIMING=1` prints the time of each part of each solve;
 //! `STIRSPH_QS_COMPARE=1` as above (diagnostic: it adds a full LU to every solve).
