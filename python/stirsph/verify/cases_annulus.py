@@ -21,8 +21,9 @@ from .base import (QUASI_STATIC, Curve, Metric, Panel, VerifyCase, read_line, re
 
 class TaylorCouette(VerifyCase):
     name, label, title = "taylor-couette", "V4", "Taylor-Couette"
-    notes = """Settings: those of V1-V3 (gauge equation of state, no XSPH, the default Morris viscous form
-with the extrapolated wall velocity, cubic spline, h = 1.3 dx); rho = 1000 kg/m3 (the steady
+    notes = """Settings: those of V1-V3 (gauge equation of state, no XSPH, the default full-stress viscous
+form, which is the Morris form where mu is uniform, with the extrapolated wall velocity, cubic
+spline, h = 1.3 dx); rho = 1000 kg/m3 (the steady
 state does not depend on it; Re = 3.8e-6), 30 particles across the gap on concentric rings.
 
 u_theta is within 0.22% and the torque +0.13% (bound 2%): the torque, force and power are those
@@ -103,8 +104,8 @@ class TaylorCouetteVariableMu(TaylorCouette):
     name, label, title = "taylor-couette-variable-mu", "V4b", "Taylor-Couette, mu ~ r^-2"
     u_bound, torque_bound = 0.02, 0.03
     fine_factors = (1.5,)
-    notes = """Settings: as V4 (extrapolated wall velocity, gauge equation of state, no XSPH) but with
-`solver.viscous_form = "full-stress"`, set in the case file; mu(r) = mu1 (r/R1)^-2 by the
+    notes = """Settings: as V4 (extrapolated wall velocity, gauge equation of state, no XSPH, the default
+`solver.viscous_form = "full-stress"`); mu(r) = mu1 (r/R1)^-2 by the
 `radial-power` law (`[material.radial_power]`), run to 4e-6 s.
 
 This case tells a Laplacian-form viscous operator from a full-stress one: where mu varies,
@@ -118,9 +119,9 @@ E_a = grad(mu).(grad v)^T from the corrected velocity gradient and grad mu
 (`physics/viscous_full_stress.rs`), with the boundary pairs' mu continued to the pair midpoint,
 as the quasi-static operator: u_theta 0.16% and torque +0.79% at the default dx (bounds 2% and
 3%), 0.15% and +0.50% at dx = 0.167 mm (+1.5% and +1.2% before the second-moment
-renormalisation of the Morris sum, V4). The torque is taken in the tool frame as in V4. Full stress is
-not the explicit scheme's default (V3 is worse with it, docs/model.md), so this case selects it:
-it is the form for flows where mu varies in space across the flow."""
+renormalisation of the Morris sum, V4). The torque is taken in the tool frame as in V4. Full
+stress is the explicit scheme's default since 2026-12-14; until then this case file selected
+it (docs/model.md has the V3 comparison that decided it)."""
 
     def check_exponent(self, case):
         rp = case["material"]["radial_power"]

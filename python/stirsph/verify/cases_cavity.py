@@ -23,32 +23,32 @@ class Cavity(VerifyCase):
     fine_factors = (1.5,)
     order_metric = "max_dev"
     notes = """Settings: those of V1-V4 (gauge equation of state, no XSPH, no artificial viscosity,
-Morris viscous form with the extrapolated wall velocity, cubic spline, h = 1.3 dx), 50 particles
+the default full-stress viscous form, the Morris form for this uniform mu, with the
+extrapolated wall velocity, cubic spline, h = 1.3 dx), 50 particles
 across, sound speed from Mach 0.1 of the lid speed (c = 10 m/s), rho = 1, mu = 0.01, to t = 20 s.
 
-**The bound is missed at the default resolution: 0.052 at t = 20 s (u just below the lid,
-y = 0.95-0.97), 0.039 at t = 10 s.** At 75 across it is 0.029 and 0.025 (observed order 1.4 and
-1.1); first order suggests about 110 across to meet 0.02. The single run does not pin the
-value down: the metric moves with rounding-level changes of the particle order. With the
-workpiece reordered in cell order every 25 steps instead of 100 (`wcsph_verlet::REORDER_EVERY`
-when this page was first generated; it changes only the summation order) the same case gives 0.037 at 20 s (then the v minimum
-near x = 0.8, -0.208 against -0.245, sets it) and 0.041 at 10 s; the spread between the two
-runs, 0.015, is as large as the distance to the bound, and the end-time value is not converged
-in time to better than that. The error sits where the profiles turn sharply (the v minimum
-next to the downstream wall, u below the lid), which a support of h = 1.3 dx smooths; first order
-rather than second points to the wall treatment (Morris extrapolation at the corners, where
-the inner distance is to the nearest edge only) rather than the kernel, not isolated further.
+**The bound is missed at the default resolution: 0.029 at t = 20 s, 0.032 at t = 10 s; at 75
+across 0.024 and 0.031** (2026-12-14, with the second-moment renormalisation of the Morris sum,
+nearly a no-op here: m = 0.9998 for the cubic spline on a lattice). The single run does not pin
+the value down: the metric moves with rounding-level changes of the summation. Before the
+renormalisation the same case gave 0.052 and 0.039 at 50 across (0.029 and 0.025 at 75); with
+the workpiece reordered every 25 steps instead of 100 (which changes only the summation order)
+0.037 and 0.041. The spread between such runs, 0.015-0.02, is as large as the distance to the
+bound: the end-time profile is not steady to better than that. The error sits where the
+profiles turn sharply (the v minimum next to the downstream wall, u below the lid) and at the
+vortex centre (below).
 At 100 across (`stirsph run cases/verify/cavity-re100.toml --set particles.dx=0.01`, 870 s
-on the loaded machine, 2026-12-14, with the second-moment renormalisation of the Morris sum, a
-no-op here: m = 0.9998 for the cubic spline on a lattice) the deviation is 0.0306 at t = 20 s and
-0.0301 at 10 s: it does not fall below about 0.03 with resolution (0.052, 0.029, 0.031 at 50, 75,
-100 across), so refining does not meet the bound. At 100 across the largest deviation is u at
+on the loaded machine) the deviation is 0.0306 at t = 20 s and 0.0301 at 10 s: it does not fall
+below about 0.025-0.03 with resolution (0.029, 0.024, 0.031 at 50, 75, 100 across), so refining
+does not meet the bound. At 100 across the largest deviation is u at
 y = 0.734, the height of Ghia's vortex centre: -0.028 against 0.003 at both times, with u at
 y = 0.617 0.021 low: the SPH vortex centre sits higher than Ghia's, as it does at a lower
 Reynolds number (the Stokes-flow centre is at y = 0.76). Near the lid u changes by up to 0.02
 between 10 and 20 s (y = 0.953: +0.007 then +0.027), the unsteadiness of the weakly compressible
-run. What lowers the effective Reynolds number (the weakly compressible density field at Mach
-0.1, particle disorder, the lid's corners) was not isolated.
+run. Two settings tried at 50 across (2026-12-14): the sound speed for Mach 0.05 instead of 0.1
+gives 0.041 at 20 s and 0.040 at 10 s (within the single-run spread of the Mach 0.1 runs), and the paper's equation of state P = c^2 rho, a background pressure 200
+times the lid's dynamic pressure, 0.79. What lowers the effective Reynolds number (particle
+disorder, the lid's corners, the wall treatment) was not isolated.
 The run is stable only since walls that keep their place enter continuity at rest (before,
 the lid's tangential velocity faked a divergence at its ends and drew a particle out through
 the top-right corner at t = 0.15 s)."""

@@ -30,7 +30,7 @@ BOUND = 0.01
 class EnergyBalance(VerifyCase):
     name, label, title = "energy-balance", "V8", "Energy balance of a weld"
     notes = """Settings: those of cases/paper-validation.toml (inertia scaling 4e8, gauge equation of state,
-Gaussian kernel, the timesli-2012-al material, the default Morris viscous form and XSPH 0.5) at
+Gaussian kernel, the timesli-2012-al material, the Morris viscous form, which the case file sets as the paper case does, and XSPH 0.5) at
 dx = 1 mm for 2 s. The ledger closes to rounding (the heating is derived from the viscous pair
 force itself, docs/model.md). T_max reaches 500 C and the scaled Reynolds number 455 (a
 warning): this run checks the bookkeeping, not the weld.

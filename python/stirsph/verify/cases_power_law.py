@@ -35,14 +35,17 @@ def overrides_for(n: float) -> tuple[str, ...]:
 
 class PowerLaw(VerifyCase):
     label, title = "V3", "Power-law Poiseuille"
-    notes = """Settings: those of V1 and V2 (gauge equation of state, no XSPH, Morris viscous form with the
-harmonic-mean viscosity and the extrapolated wall velocity) at 20 particles across; mu capped
-at 1e3 x its wall value, gamma_dot floored at 1e-9 1/s.
+    notes = """Settings: those of V1 and V2 (gauge equation of state, no XSPH, the explicit scheme's default
+full-stress viscous form, i.e. Morris with the harmonic-mean viscosity plus
+grad(mu).(grad v)^T, with the extrapolated wall velocity) at 20 particles across; mu capped at
+1e3 x its wall value, gamma_dot floored at 1e-9 1/s.
 
-n = 0.5 passes (1.3%) since the strain rate that sets mu sees the Morris-extrapolated wall
-velocity; before (raw wall velocity 0 in the velocity gradient) the truncated support next to the
-walls underestimated gamma_dot there, mu was 20% high within a support of the walls and the
-error was 10.3%.
+n = 0.5 passes: 1.66%, and 0.19% at the fine dx = 25 um (observed order 3.1). With the Morris
+form alone (`solver.viscous_form = "morris"`, the default until 2026-12-14) it is 1.38% and
+0.53% (order 1.4), and 6.1% at 10 across, where full stress gives 14.0% (docs/model.md). The
+strain rate that sets mu sees the Morris-extrapolated wall velocity; before (raw wall velocity
+0 in the velocity gradient) the truncated support next to the walls underestimated gamma_dot
+there, mu was 20% high within a support of the walls and the Morris error was 10.3%.
 
 n = 1.5 needs a floor on the viscosity. The fluid starts at rest, where a shear-thickening law
 gives mu = K gamma_min^0.5: with gamma_dot_min = 1e-9 1/s that is 1e-4 of the wall viscosity,
@@ -57,7 +60,14 @@ wall shear rate: mu floor 1e-3 x wall (c = 1e-6): L2 0.56; mu floor 0.1 x wall (
 counterpart of the cap verification.md prescribes for n = 0.5; without such a floor the
 explicit scheme does not get the shear-thickening start-up from rest (why an undamped,
 near-inviscid start does not settle was not isolated: acoustic and particle noise with no
-viscosity to damp them is the candidate)."""
+viscosity to damp them is the candidate).
+
+n = 1.5 passes: 0.14%, and 0.065% at dx = 25 um. With the Morris form alone it missed the
+fine-run check: 0.24% at the default dx and 0.35% at 25 um (the profiles at 1 s and 2 s agree to
+0.04%; the fine run's flow rate was 0.35% low), and 0.20% / 0.29% without the second-moment
+renormalisation of the Morris sum (`physics/laplacian_moment.rs`), so not caused by it: the
+term grad(mu).(grad v)^T that the Laplacian form drops is not small here (mu rises by a factor
+10 from the centre line to the walls)."""
     order_metric = "l2"
     fine_factors = (2.0,)
 

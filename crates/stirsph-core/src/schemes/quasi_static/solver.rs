@@ -71,7 +71,10 @@
 //! iterations; weld 0.5 mm to 3 s, 64 solves, 2026-12-14): 3833 iterations, i.e. 60 applications
 //! of the preconditioner per solve against BiCGSTAB's 2 x 2128 / 64 = 66, 3 LU fallbacks against
 //! none, solve wall 42.3 s against 31.1 s. The preconditioned operator, not the Krylov method,
-//! sets the cost; BiCGSTAB kept.
+//! sets the cost; BiCGSTAB kept. The LDL^T in single precision (S rounded to f32, factor and
+//! triangular solves in f32 to halve their memory traffic; same run to 1 s): BiCGSTAB reached the
+//! tolerance in 9 of 24 solves, the other 15 fell back to the LU (the rounded preconditioner is not
+//! linear to 1e-10); rejected.
 //!
 //! Environment: `STIRSPH_QS_TIMING=1` prints the time of each part of each solve;
 //! `STIRSPH_QS_COMPARE=1` as above (diagnostic: it adds a full LU to every solve).
