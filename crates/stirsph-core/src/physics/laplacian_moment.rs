@@ -27,6 +27,14 @@
 //! not a Laplacian whatever its scale. This is the scalar form of the corrected second-derivative
 //! operators of Chen, Beraun & Jih (1999) and Fatehi & Manzari (2011), who correct the full
 //! moment tensor.
+//!
+//! Cost: the moments need every pair once more before the pair loop. The quasi-static scheme
+//! computes them with each solve's operator weights (negligible); the explicit scheme every step
+//! (`schemes/rates.rs`), measured at +45% of its rates loop and +35% of the wall time on the paper
+//! weld (dx = 0.5 mm, Gaussian kernel, 1000 steps, one thread: 12.3 s against 9.0 s without).
+//! Tried and rejected (2026-12-14): moments refreshed every 10 steps and kept in the state (+4%
+//! instead of +35%), but stale by up to 0.3 dx in fast flows: V7 at 16 particles across gave 0.210
+//! against 0.128 with moments every step (0.117 without the renormalisation).
 use crate::vec2::V2;
 
 /// Largest correction |m - 1| applied.
