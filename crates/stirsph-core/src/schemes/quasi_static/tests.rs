@@ -66,6 +66,20 @@ fn v4_taylor_couette_in_one_solve() {
     }
 }
 
+/// The second-moment renormalisation of the Morris sum (`physics/laplacian_moment.rs`) removes
+/// the viscosity bias that did not fall with dx: at dx = 0.125 mm the one-solve V4 torque was
+/// +0.40% without it (+0.18% at 0.25 mm), +0.084% with it.
+#[test]
+fn v4_torque_bias_is_gone_at_fine_dx() {
+    let t_exact = 4.0 * std::f64::consts::PI * MU * W * R1 * R1 * R2 * R2 / (R2 * R2 - R1 * R1);
+    let sim = Simulation::new(annulus(1.25e-4, ViscousOperator::FullStress)).unwrap();
+    let (l2, t, _, _) = couette_errors(&sim, v4_exact);
+    let err = t / t_exact - 1.0;
+    eprintln!("V4 at dx = 0.125 mm: torque error {err:.3e}, u_theta L2 {l2:.2e}");
+    assert!(err.abs() < 0.002, "torque error {err}");
+    assert!(l2 < 1e-3, "u_theta L2 {l2}");
+}
+
 /// V4b: mu = mu1 (r/R1)^-2; u = W r ln(R2/r)/ln(R2/R1), T' = 2 pi W mu1 R1^2 / ln(R2/R1).
 fn v4b(op: ViscousOperator, dx: f64) -> (f64, f64, f64) {
     let mut c = annulus(dx, op);
