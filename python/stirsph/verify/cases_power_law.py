@@ -65,9 +65,11 @@ viscosity to damp them is the candidate).
 n = 1.5 passes: 0.14%, and 0.065% at dx = 25 um. With the Morris form alone it missed the
 fine-run check: 0.24% at the default dx and 0.35% at 25 um (the profiles at 1 s and 2 s agree to
 0.04%; the fine run's flow rate was 0.35% low), and 0.20% / 0.29% without the second-moment
-renormalisation of the Morris sum (`physics/laplacian_moment.rs`), so not caused by it: the
-term grad(mu).(grad v)^T that the Laplacian form drops is not small here (mu rises by a factor
-10 from the centre line to the walls)."""
+renormalisation of the Morris sum (`physics/laplacian_moment.rs`), so not caused by it. E =
+grad(mu).(grad v)^T vanishes analytically in this plane shear flow; what else changes with the
+full-stress form is the strain rate that sets mu, taken with the corrected velocity gradient
+(exact for linear fields at the one-sided supports next to the walls) instead of the plain one,
+the likely cause (not isolated)."""
     order_metric = "l2"
     fine_factors = (2.0,)
 
