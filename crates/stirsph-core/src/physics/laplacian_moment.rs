@@ -35,7 +35,13 @@
 //! Tried and rejected (2026-12-14): moments refreshed every 10 steps and kept in the state (+4%
 //! instead of +35%), but stale by up to 0.3 dx in fast flows: V7 at 16 particles across gave 0.210
 //! against 0.128 with moments every step (0.117 without the renormalisation).
-use crate::vec2::V2;
+use rayon::prelude::*;
+
+use crate::model::Model;
+use crate::neighbors::NeighborList;
+use crate::particles::ParticleSet;
+use crate::schemes::neighbors::SetNeighbors;
+use crate::vec2::{dot, sub, V2};
 
 /// Largest correction |m - 1| applied.
 pub const M_CLAMP: f64 = 0.05;
@@ -60,6 +66,38 @@ pub fn clamp_moment(m: f64) -> f64 {
 #[inline(always)]
 pub fn pair_factor(m_a: f64, m_b: f64) -> f64 {
     2.0 / (m_a + m_b)
+}
+
+/// Clamped m_a of every workpiece particle over its whole support (workpiece, tool and wall
+/// neighbours of `nb`; the tool's and the walls' only where the model has them).
+pub fn laplacian_moments(model: &Model, work: &ParticleSet, tool: &ParticleSet, wall: &ParticleSet, nb: &SetNeighbors) -> Vec<f64> {
+    let k = model.kernel;
+    let eta2 = model.eta2;
+    let per = model.periodic;
+    (0..work.len())
+        .into_par_iter()
+        .map(|a| {
+            let xa = work.x[a];
+            let mut m = 0.0;
+            let mut add_set = |set: &ParticleSet, list: &NeighborList| {
+                for &b in list.row(a) {
+                    let bu = b as usize;
+                    let x_ab = per.min_image(sub(xa, set.x[bu]));
+                    let r2 = dot(x_ab, x_ab);
+                    let lap = 2.0 * set.mass[bu] / set.rho[bu] * k.f_over_r(r2.sqrt()) * r2 / (r2 + eta2);
+                    m += moment_term(lap, x_ab, model.dim);
+                }
+            };
+            add_set(work, &nb.ww);
+            if model.pin.is_some() {
+                add_set(tool, &nb.wt);
+            }
+            if model.walls.is_some() {
+                add_set(wall, &nb.wl);
+            }
+            clamp_moment(m)
+        })
+        .collect()
 }
 
 #[cfg(test)]

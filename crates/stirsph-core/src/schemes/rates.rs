@@ -30,7 +30,7 @@ use crate::physics::viscous_full_stress::{corrected_gradient, correction_term, i
 use crate::case::ViscousForm;
 use crate::material::ViscosityLaw;
 use crate::physics::viscous_cleary::{harmonic_mean, viscous_acc};
-use crate::physics::laplacian_moment::{clamp_moment, moment_term, pair_factor};
+use crate::physics::laplacian_moment::{laplacian_moments, pair_factor};
 use crate::physics::viscous_morris::viscous_acc_morris;
 use crate::physics::xsph::xsph;
 use crate::schemes::full_stress::{boundary_pair_mu, full_stress_terms};
@@ -120,32 +120,6 @@ impl BoundaryGeometry {
             BoundaryGeometry::Walls(_) => v_b,
         }
     }
-}
-
-/// Clamped second moment of the Morris Laplacian of every workpiece particle over its whole
-/// support, boundary particles included (`physics/laplacian_moment.rs`).
-fn laplacian_moments(model: &Model, w: &ParticleSet, ww: &NeighborList, boundaries: &[Boundary]) -> Vec<f64> {
-    let eta2 = model.eta2;
-    (0..w.len())
-        .into_par_iter()
-        .map(|a| {
-            let xa = w.x[a];
-            let mut m = 0.0;
-            let mut add_set = |set: &ParticleSet, list: &NeighborList| {
-                for &b in list.row(a) {
-                    let b = b as usize;
-                    let p = pair(model, xa, set.x[b]);
-                    let lap = 2.0 * set.mass[b] / set.rho[b] * dot(p.x_ab, p.grad) / (p.r2 + eta2);
-                    m += moment_term(lap, p.x_ab, model.dim);
-                }
-            };
-            add_set(w, ww);
-            for bd in boundaries {
-                add_set(bd.set, bd.list);
-            }
-            clamp_moment(m)
-        })
-        .collect()
 }
 
 /// Updates mu (and the strain rate, for laws that need it) of the workpiece.
@@ -254,7 +228,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
     // Full stress: E_a / rho_a, added to the Morris acceleration (`schemes/full_stress.rs`).
     let full = if model.viscous_form == ViscousForm::FullStress && model.flow && !matches!(model.law, ViscosityLaw::Constant(_)) { full_stress_terms(model, w, &nb.ww, &boundaries) } else { Vec::new() };
     // Second moments of the Morris Laplacian (`physics/laplacian_moment.rs`).
-    let moment = if morris && model.flow { laplacian_moments(model, w, &nb.ww, &boundaries) } else { Vec::new() };
+    let moment = if morris && model.flow { laplacian_moments(model, w, tool, wall, nb) } else { Vec::new() };
     let kappa_ab = |a: usize, b: usize| if moment.is_empty() { 1.0 } else { pair_factor(moment[a], moment[b]) };
     let kappa_a = |a: usize| moment.get(a).map_or(1.0, |m| 1.0 / m);
     let outs: Vec<Out> = {

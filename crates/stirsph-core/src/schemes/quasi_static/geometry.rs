@@ -15,7 +15,7 @@ use crate::model::Model;
 use crate::neighbors::NeighborList;
 use crate::particles::ParticleSet;
 use crate::physics::boundary_velocity::morris_beta;
-use crate::physics::laplacian_moment::{clamp_moment, moment_term, pair_factor};
+use crate::physics::laplacian_moment::{laplacian_moments, pair_factor};
 use crate::physics::viscous_cleary::harmonic_mean;
 use crate::schemes::neighbors::SetNeighbors;
 use crate::vec2::{add, dot, norm, omega_cross, scale, sub, V2};
@@ -128,7 +128,7 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
     let extrapolate = model.boundary_velocity == BoundaryVelocity::Extrapolated;
     let d_min = 0.5 * model.dx;
     let _ = t;
-    let moment = laplacian_moments(model, work, bd, nb);
+    let moment = laplacian_moments(model, work, bd.tool, bd.wall, nb);
     (0..work.len())
         .into_par_iter()
         .map(|a| {
@@ -222,38 +222,6 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
             }
             ops.grad_mu = gmu;
             ops
-        })
-        .collect()
-}
-
-/// Clamped second moment m_a of the Morris Laplacian of every workpiece particle over its whole
-/// support, boundary particles included (`physics/laplacian_moment.rs`).
-pub fn laplacian_moments(model: &Model, work: &ParticleSet, bd: &Boundaries, nb: &SetNeighbors) -> Vec<f64> {
-    let k = model.kernel;
-    let eta2 = model.eta2;
-    let per = model.periodic;
-    (0..work.len())
-        .into_par_iter()
-        .map(|a| {
-            let xa = work.x[a];
-            let mut m = 0.0;
-            let mut add_set = |set: &ParticleSet, list: &NeighborList| {
-                for &b in list.row(a) {
-                    let bu = b as usize;
-                    let x_ab = per.min_image(sub(xa, set.x[bu]));
-                    let r2 = dot(x_ab, x_ab);
-                    let lap = 2.0 * set.mass[bu] / set.rho[bu] * k.f_over_r(r2.sqrt()) * r2 / (r2 + eta2);
-                    m += moment_term(lap, x_ab, model.dim);
-                }
-            };
-            add_set(work, &nb.ww);
-            if bd.pin.is_some() {
-                add_set(bd.tool, &nb.wt);
-            }
-            if bd.walls.is_some() {
-                add_set(bd.wall, &nb.wl);
-            }
-            clamp_moment(m)
         })
         .collect()
 }
