@@ -68,22 +68,19 @@ def fitted_viscosity(u, t, v0=2.5e-5):
 
 
 def test_printed_eq49_gives_a_quarter_of_the_viscosity(repo_root):
-    """Eq 49 as printed lacks Cleary's factor (d + 2) = 4 in 2D: the printed form at time 4 t must
-    reproduce the corrected (Cleary) form at time t, since both share the same discrete operator
-    up to that factor."""
-    t = 0.01
+    """Eq 49 as printed lacks Cleary's factor (d + 2) = 4 in 2D: the printed form fits a quarter
+    of the viscosity (times the lattice's fourth-moment deficit, which "cleary" corrects)."""
     case = repo_root / "cases/verify/couette.toml"
-    (u_printed,) = profiles(case, ['solver.viscous_form="printed"'], [4 * t])
-    (u_cleary,) = profiles(case, ['solver.viscous_form="cleary"'], [t])
-    v0 = 2.5e-5
-    diff = np.max(np.abs(u_printed - u_cleary)) / v0
-    assert diff < 0.005, f"printed at 4t against Cleary at t: L-inf {diff:.4f} of V0 (bound 0.005)"
-    # Against the exact solution at 0.02 s, the corrected forms give: Morris within 2% of the case's
-    # viscosity; Cleary's fourth-moment form on a lattice at h = 1.3 dx is low (0.86 of the shear
-    # viscosity for the cubic spline, docs/model.md) and must fit between 0.8 and 0.95 of nu.
+    # Against the exact solution at 0.02 s: Morris (second moment renormalised) and Cleary (fourth
+    # moment corrected, physics/central_moment.rs) within 2% of the case's viscosity; the printed
+    # form keeps the uncorrected fourth moment of the lattice at h = 1.3 dx (0.86 of the shear
+    # viscosity for the cubic spline, docs/model.md) on top of its factor 1/4.
     t_fit = 0.02
     (u_morris,) = profiles(case, ['solver.viscous_form="morris"'], [t_fit])
     (u_cleary,) = profiles(case, ['solver.viscous_form="cleary"'], [t_fit])
+    (u_printed,) = profiles(case, ['solver.viscous_form="printed"'], [4 * t_fit])
     nu_m, nu_c = fitted_viscosity(u_morris, t_fit), fitted_viscosity(u_cleary, t_fit)
+    nu_p = 4 * fitted_viscosity(u_printed, 4 * t_fit)
     assert abs(nu_m / NU - 1.0) < 0.02, f"Morris effective viscosity {nu_m / NU:.4f} of nu"
-    assert 0.8 < nu_c / NU < 0.95, f"Cleary effective viscosity {nu_c / NU:.4f} of nu"
+    assert abs(nu_c / NU - 1.0) < 0.02, f"Cleary effective viscosity {nu_c / NU:.4f} of nu"
+    assert 0.8 < nu_p / NU < 0.95, f"printed effective viscosity x 4: {nu_p / NU:.4f} of nu"

@@ -2,11 +2,11 @@
 and 2 s): the ledger's mismatch under 1% of the heat generated, and the heat generated over the
 second half of the run within 1% of beta x the work the tool supplied (the suite's bounds).
 
-The heat check is missed since the tool's loads are taken in its rigid frame
-(physics/tool_frame_loads.rs, which V4 needs): the heating is the Morris pair force's own
-dissipation, the lab-frame Laplacian-form dissipation, which balances the lab-frame tool power
-exactly but is not objective; against the (objective) tool-frame power it is 0.56 at dx = 1 mm,
-as the lab-frame torque was 0.53 of the exact one in V4 (docs/validation.md, V8).
+The paper case's explicit settings use Cleary's central form ("cleary", eq 49 corrected and
+fourth-moment corrected, physics/central_moment.rs): its pair forces are objective, so the tool
+loads need no frame choice, and the heating is their own dissipation. With the Morris form the
+heat check was missed (0.56 at dx = 1 mm: the lab-frame Laplacian-form dissipation against the
+tool-frame power).
 """
 import pytest
 
@@ -31,9 +31,8 @@ def test_v8_ledger_closes(v8):
     assert m.value < 0.01, f"mismatch: {m.value:.4g} (bound 0.01): {m.description}"
 
 
-@pytest.mark.xfail(strict=True, reason="heating = lab-frame Morris dissipation, power = tool-frame "
-                   "loads: heat / (beta x work) about 0.56 (module docstring)")
 def test_v8_heat_is_beta_times_work(v8):
+    """Measured 0.0039 at this size (raw heat / (beta x work) 1.0085), 0.0011 at the default."""
     m = v8["heat_vs_beta_work"]
     assert m.bound == 0.01
     assert m.value < 0.01, f"heat_vs_beta_work: {m.value:.4g} (bound 0.01): {m.description}"

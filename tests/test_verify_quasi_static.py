@@ -30,7 +30,7 @@ def run(name, tmp_path, overrides):
 
 def test_v4_quasi_static_within_bounds(tmp_path):
     """V4, two steps: u_theta relative L2 < 1%, torque within 2% (the suite's bounds; measured
-    0.90% and +0.18%)."""
+    0.83% on the line after two steps and -0.30%; the solved field 0.31% particle-weighted)."""
     summary, metrics = run("taylor-couette-qs", tmp_path, ["solver.end_time=2e-7"])
     assert summary["quasi_static"]["solves"] == 1  # V4 from one velocity solve
     assert metrics["u_theta_l2"].bound == 0.01 and metrics["torque"].bound == 0.02
@@ -40,7 +40,7 @@ def test_v4_quasi_static_within_bounds(tmp_path):
 
 def test_v4b_quasi_static_within_bounds(tmp_path):
     """V4b, two steps: u_theta relative L2 < 2%, torque within 3% (the suite's bounds; measured
-    0.56% and +1.5%): the full-stress operator that the explicit scheme lacks."""
+    0.92% and -0.54%): the central operator is a divergence form, so grad(mu) is in it."""
     _, metrics = run("taylor-couette-variable-mu-qs", tmp_path, ["solver.end_time=4e-7"])
     assert metrics["u_theta_l2"].bound == 0.02 and metrics["torque"].bound == 0.03
     assert metrics["u_theta_l2"].value < 0.02, metrics["u_theta_l2"].description
@@ -93,26 +93,44 @@ def test_v8_quasi_static_ledger_closes(v8):
     assert np.all(read_timeseries(run_dir)["kinetic_J_per_m"] == 0.0)
 
 
-@pytest.mark.xfail(strict=True, reason="quasi-static heating beta 2 mu D:D is 0.6 of beta x tool "
-                   "power at dx = 1.25 mm (the strain rate next to the pin is under-resolved; "
-                   "see test_v8_heat_deficit_is_resolution and docs/validation.md)")
 def test_v8_quasi_static_heat_within_one_percent(v8):
-    """The suite's bound: heat over the second half within 1% of beta x tool work (measured
-    0.606 x at this size, 0.657 x at the default dx = 1 mm)."""
+    """The suite's bound: heat over the second half within 1% of beta x tool work. With the
+    central operator (the scheme's default) the heating is the operator's own pair dissipation,
+    so the balance holds up to the work of the pressure forces and the heat equation's
+    sub-stepping (measured 0.0012 at this size, 0.0014 at the default dx = 1 mm; the
+    full-stress operator's beta 2 mu D:D gave 0.606 x and 0.657 x)."""
     _, metrics = v8
     m = metrics["heat_vs_beta_work"]
     assert m.bound == 0.01
     assert m.value < 0.01, m.description
 
 
-def test_v8_heat_deficit_is_resolution():
-    """The diagnosis: at the first solve (uniform cold mu, nothing heated, no stale field) heat /
-    (beta x power) is already 0.638 at dx = 1.25 mm and 0.883 at 0.625 mm: a discretisation
-    error of D:D next to the pin (R1 = 2 dx here) that falls by a factor 3 when dx is halved."""
-    deficits = []
+def first_solve_deficits(extra):
+    out = []
     for dx in (1.25e-3, 6.25e-4):
-        case = load_case(CASES_DIR / "energy-balance.toml", [QS, f"particles.dx={dx!r}"])
+        case = load_case(CASES_DIR / "energy-balance.toml", [QS, f"particles.dx={dx!r}", *extra])
         d = new_simulation(case).diagnostics()
-        deficits.append(1.0 - d["heat_W_per_m"] / (case["material"]["beta"] * d["power_W_per_m"]))
+        out.append(1.0 - d["heat_W_per_m"] / (case["material"]["beta"] * d["power_W_per_m"]))
+    return out
+
+
+def test_v8_central_heat_is_the_operator_dissipation():
+    """At the first solve (uniform cold mu) the central operator's heating is within the V8 bound
+    of beta x the tool power at both resolutions, where the full-stress operator's is 36% and 12%
+    short (next test). Measured 1 - heat / (beta x power) = -5.4e-4 at dx = 1.25 mm and 3.9e-3 at
+    0.625 mm: the viscous part is an identity (V4, where p ~ 0: 3e-6, schemes/quasi_static/
+    tests.rs); what is left is the work of the pressure forces, whose discrete gradient and
+    divergence are not exact adjoints (correction matrices, stabilisation) and whose tool pair
+    forces carry the gauge."""
+    deficits = first_solve_deficits([])
+    assert all(abs(d) < 0.01 for d in deficits), deficits
+
+
+def test_v8_full_stress_heat_deficit_is_resolution():
+    """Why the full-stress operator (Morris + grad(mu).(grad v)^T, heating beta 2 mu D:D) missed
+    V8: at the first solve heat / (beta x power) is already 0.638 at dx = 1.25 mm and 0.883 at
+    0.625 mm, a discretisation error of D:D next to the pin (R1 = 2 dx here) that falls by a
+    factor 3 when dx is halved; its heating is not its operator's dissipation."""
+    deficits = first_solve_deficits(['solver.quasi_static.viscous_operator="full-stress"'])
     assert 0.3 < deficits[0] < 0.4, deficits
     assert deficits[1] < 0.4 * deficits[0], deficits

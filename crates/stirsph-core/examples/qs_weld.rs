@@ -4,7 +4,7 @@
 //! cargo run --release --example qs_weld -- DX [END_TIME] [REFRESH_EVERY] [REFRESH_MU_CHANGE] [REPORT_EVERY]
 //!
 //! Environment: STIRSPH_KERNEL (cubic-spline, wendland-c2; default Gaussian), STIRSPH_QS_SOLVER
-//! (ldlt-bicgstab, lu), STIRSPH_QS_TOL (linear_tolerance), STIRSPH_QS_TIMING and STIRSPH_QS_COMPARE (`schemes/quasi_static/solver.rs`).
+//! (ldlt-bicgstab, lu), STIRSPH_QS_OPERATOR (laplacian, full-stress, central), STIRSPH_QS_TOL (linear_tolerance), STIRSPH_QS_TIMING and STIRSPH_QS_COMPARE (`schemes/quasi_static/solver.rs`).
 use stirsph_core::case::{Case, SchemeKind};
 use stirsph_core::kernel::KernelKind;
 use stirsph_core::Simulation;
@@ -34,6 +34,9 @@ fn main() {
     // STIRSPH_QS_SOLVER=lu: the sparse LU per solve (with the stale LU reused) instead of the default.
     if let Ok(v) = std::env::var("STIRSPH_QS_SOLVER") {
         c.solver.quasi_static.linear_solver = serde_json::from_value(serde_json::Value::String(v)).expect("STIRSPH_QS_SOLVER: ldlt-bicgstab or lu");
+    }
+    if let Ok(v) = std::env::var("STIRSPH_QS_OPERATOR") {
+        c.solver.quasi_static.viscous_operator = serde_json::from_value(serde_json::Value::String(v)).expect("STIRSPH_QS_OPERATOR: laplacian, full-stress or central");
     }
     if let Ok(v) = std::env::var("STIRSPH_QS_TOL") {
         c.solver.quasi_static.linear_tolerance = v.parse().expect("STIRSPH_QS_TOL: a number");

@@ -109,6 +109,9 @@ pub enum ViscousOperator {
     Laplacian,
     /// The Laplacian form plus grad(mu).(grad v)^T: div(mu (grad v + grad v^T)) for div v = 0.
     FullStress,
+    /// Cleary's central pair form with the fourth-moment correction (`physics/central_moment.rs`):
+    /// div(mu (2 D + tr D I)), objective, divergence form; its pair dissipation is the heating.
+    Central,
 }
 
 /// The linear solver of the quasi-static scheme (`schemes/quasi_static/solver.rs`).

@@ -23,3 +23,35 @@ pub fn morris_beta(d_a: f64, d_b: f64, d_min: f64) -> f64 {
 pub fn viscous_relative_velocity(beta: f64, v_a: V2, v_wall_at_b: V2, v_wall_at_a: V2) -> V2 {
     add(sub(v_a, v_wall_at_b), scale(sub(v_a, v_wall_at_a), beta - 1.0))
 }
+
+/// (cos, sin) of the angle from x_a to x_b about `centre` ((1, 0) where either is at the centre).
+#[inline(always)]
+pub fn rotation_about(centre: V2, x_a: V2, x_b: V2) -> V2 {
+    let (ua, ub) = (sub(x_a, centre), sub(x_b, centre));
+    let n = (ua[0] * ua[0] + ua[1] * ua[1]).sqrt() * (ub[0] * ub[0] + ub[1] * ub[1]).sqrt();
+    if n > 0.0 {
+        [(ua[0] * ub[0] + ua[1] * ub[1]) / n, (ua[0] * ub[1] - ua[1] * ub[0]) / n]
+    } else {
+        [1.0, 0.0]
+    }
+}
+
+/// Q u for the rotation q = (cos, sin).
+#[inline(always)]
+pub fn rotate(q: V2, u: V2) -> V2 {
+    [q[0] * u[0] - q[1] * u[1], q[1] * u[0] + q[0] * u[1]]
+}
+
+/// Relative velocity v_a - v_B of a central (Cleary-type) pair with a boundary particle on a
+/// curved wall: the ghost velocity v_B = v_w(x_B) - (beta - 1) Q (v_a - v_w(x_a)), with Q (`q`)
+/// the rotation from x_a to x_B about the wall's centre of curvature, so that a's relative
+/// (tangential) velocity turns with the wall:
+/// v_a - v_B = (v_a - v_w(x_B)) + (beta - 1) Q (v_a - v_w(x_a)).
+/// The Morris pair (force along v_ab) does not need the turn; the central pair (force along x_ab)
+/// does: the unturned mirror has a radial part at x_B, of order (beta - 1) |u_a| s / R for a
+/// tangential offset s, which the central pair projects onto its tangential force (V4 in the
+/// quasi-static scheme: u_theta 0.91% instead of 0.31% at dx = 0.25 mm). q = (1, 0) on straight walls.
+#[inline(always)]
+pub fn central_relative_velocity(beta: f64, v_a: V2, v_wall_at_b: V2, v_wall_at_a: V2, q: V2) -> V2 {
+    add(sub(v_a, v_wall_at_b), scale(rotate(q, sub(v_a, v_wall_at_a)), beta - 1.0))
+}

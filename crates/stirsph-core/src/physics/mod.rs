@@ -6,6 +6,7 @@
 //! eta^2 = 0.01 h^2 regularises 1/r^2.
 pub mod artificial_viscosity;
 pub mod boundary_velocity;
+pub mod central_moment;
 pub mod conduction_cleary_monaghan;
 pub mod laplacian_moment;
 pub mod continuity;

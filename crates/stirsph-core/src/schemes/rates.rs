@@ -18,7 +18,8 @@ use crate::model::Model;
 use crate::neighbors::NeighborList;
 use crate::particles::ParticleSet;
 use crate::physics::artificial_viscosity::{artificial_viscosity_acc, pi_ab};
-use crate::physics::boundary_velocity::{morris_beta, viscous_relative_velocity};
+use crate::physics::boundary_velocity::{central_relative_velocity, morris_beta, rotation_about, viscous_relative_velocity};
+use crate::physics::central_moment::central_corrections;
 use crate::physics::conduction_cleary_monaghan::conduction;
 use crate::physics::continuity::continuity;
 use crate::physics::losses::{edge_loss, face_loss};
@@ -231,6 +232,26 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
     let moment = if morris && model.flow { laplacian_moments(model, w, tool, wall, nb) } else { Vec::new() };
     let kappa_ab = |a: usize, b: usize| if moment.is_empty() { 1.0 } else { pair_factor(moment[a], moment[b]) };
     let kappa_a = |a: usize| moment.get(a).map_or(1.0, |m| 1.0 / m);
+    // Cleary's central form: the fourth- and third-moment correction S (`physics/central_moment.rs`),
+    // as in the quasi-static scheme's central operator: mu_bar (S_a(a -> b) + S_b(b -> a)) / 2,
+    // boundary pairs mu_a S_a, and the ghost velocity turned with curved walls.
+    let central = model.viscous_form == ViscousForm::Cleary && model.flow;
+    let corr = if central { central_corrections(model, w, tool, wall, nb) } else { Vec::new() };
+    let s_ab = |a: usize, b: usize, x_ab: V2| {
+        if corr.is_empty() {
+            return 1.0;
+        }
+        let r = norm(x_ab);
+        let e = [x_ab[0] / r, x_ab[1] / r];
+        0.5 * (corr[a].s([-e[0], -e[1]]) + corr[b].s(e))
+    };
+    let s_a = |a: usize, x_ab: V2| {
+        if corr.is_empty() {
+            return 1.0;
+        }
+        let r = norm(x_ab);
+        corr[a].s([-x_ab[0] / r, -x_ab[1] / r])
+    };
     let outs: Vec<Out> = {
         let boundaries = &boundaries;
         (0..w.len())
@@ -259,7 +280,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                 acc_phys = add(acc_phys, pressure_acc(w.mass[b], pr_a, pr_b, p.grad));
                 let pi = pi_ab(model.alpha_av, model.c_eff, h, v_ab, p.x_ab, p.r2, eta2, rho_a, rho_b);
                 acc_av = add(acc_av, artificial_viscosity_acc(w.mass[b], pi, p.grad));
-                let a_v = visc(w.mass[b], rho_a, rho_b, harmonic_mean(mu_a, w.mu[b]) * kappa_ab(a, b), v_ab, &p);
+                let a_v = visc(w.mass[b], rho_a, rho_b, harmonic_mean(mu_a, w.mu[b]) * kappa_ab(a, b) * s_ab(a, b, p.x_ab), v_ab, &p);
                 acc_phys = add(acc_phys, a_v);
                 o.heat += plastic_heating(beta, 0.5, a_v, v_ab);
                 let k_b = if model.second.is_some() { model.thermal_at(w.x0[b]).conductivity } else { th_a.conductivity };
@@ -292,14 +313,27 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                         1.0
                     };
                     let v_wall_a = bd.geometry.wall_velocity_at(xa, v_b);
-                    let v_visc = if extrapolate { viscous_relative_velocity(beta_m, va, v_b, v_wall_a) } else { v_ab };
+                    let v_visc = match (extrapolate, central, bd.geometry) {
+                        (true, true, BoundaryGeometry::Pin { centre, .. }) | (true, true, BoundaryGeometry::Walls(WallShape::Circle { c: centre, .. })) => {
+                            central_relative_velocity(beta_m, va, v_b, v_wall_a, rotation_about(centre, xa, xb))
+                        }
+                        (true, ..) => viscous_relative_velocity(beta_m, va, v_b, v_wall_a),
+                        _ => v_ab,
+                    };
                     // full stress: mu continued to the pair midpoint (`schemes/full_stress.rs`)
-                    let mu_ab = full.get(a).map_or(mu_a, |fs| boundary_pair_mu(mu_a, fs.grad_mu, p.x_ab)) * kappa_a(a);
+                    let mu_ab = full.get(a).map_or(mu_a, |fs| boundary_pair_mu(mu_a, fs.grad_mu, p.x_ab)) * kappa_a(a) * s_a(a, p.x_ab);
                     let a_v = visc(set.mass[b], rho_a, rho_b, mu_ab, v_visc, &p);
                     o.heat += plastic_heating(beta, 1.0, a_v, v_ab);
                     acc_phys = add(acc_phys, add(a_p, a_v));
                     acc_av = add(acc_av, a_av);
-                    if let (true, BoundaryGeometry::Pin { centre, radius, .. }) = (bd.is_tool, bd.geometry) {
+                    if let (true, true, BoundaryGeometry::Pin { centre, .. }) = (central, bd.is_tool, bd.geometry) {
+                        // Central pair forces (pressure, artificial viscosity and the viscous
+                        // term all along x_aB) are objective: the lab-frame force, and its moment
+                        // is the same anywhere on its line.
+                        let f = add(scale(add(a_p, a_v), m_a), scale(a_av, m_a * s));
+                        o.force = add(o.force, f);
+                        o.torque += cross(sub(xb, centre), f);
+                    } else if let (true, BoundaryGeometry::Pin { centre, radius, .. }) = (bd.is_tool, bd.geometry) {
                         // The tool's loads from its pair forces in its rigid frame
                         // (`physics/tool_frame_loads.rs`); the power follows from them below.
                         let a_v_tool = visc(set.mass[b], rho_a, rho_b, mu_ab, tool_frame_relative_velocity(beta_m, va, v_wall_a), &p);

@@ -12,6 +12,10 @@
 //! * full stress (`viscous_operator = "full-stress"`): E_a,i = sum_j (d_i v_j)(d_j mu), the term
 //!   grad(mu).(grad v)^T that the Laplacian form drops (div(mu grad v^T) for div v = 0), with the
 //!   corrected velocity gradient and grad mu (boundary particles at the Morris ghost velocity);
+//! * central (`viscous_operator = "central"`): the Morris block c_ab I is replaced by the dashpot
+//!   block k_ab e_ab e_ab^T (`physics/central_moment.rs`), the boundary term by
+//!   k_aB e e^T (beta v_a - g_aB); it approximates -div(mu (2 D + tr D I)), objective and in
+//!   divergence form (so no E_a);
 //! * pressure: corrected difference gradient over the workpiece, exact for constant and linear p
 //!   (a constant p exerts no force, so the gauge is free);
 //! * incompressibility: corrected divergence (boundary particles at their rigid velocity) with the
@@ -22,7 +26,9 @@
 //!   constant part of p it fixes is removed after the solve (volume-weighted mean zero).
 use rayon::prelude::*;
 
-use super::geometry::ParticleOps;
+use super::geometry::{unit, ParticleOps};
+use crate::vec2::add;
+use crate::case::ViscousOperator;
 
 /// Gauge regularisation of the continuity rows (relative to O(1) entries).
 pub const GAUGE_DELTA: f64 = 1e-8;
@@ -46,10 +52,16 @@ pub struct System {
     /// and the pressure gradient is the transpose of the divergence up to the correction
     /// matrices (`solver.rs` uses it for its preconditioner).
     pub scale: Vec<f64>,
+    /// The viscous blocks are central (k e e^T): `solver.rs` preconditions them by their
+    /// isotropic part.
+    pub central: bool,
 }
 
-/// Assembles the system. `full_stress` adds E_a; `eps` is the stabilisation coefficient.
-pub fn assemble(ops: &[ParticleOps], h: f64, eps: f64, full_stress: bool) -> System {
+/// Assembles the system with the viscous operator `op` (full stress adds E_a); `eps` is the
+/// stabilisation coefficient.
+pub fn assemble(ops: &[ParticleOps], h: f64, eps: f64, op: ViscousOperator) -> System {
+    let full_stress = op == ViscousOperator::FullStress;
+    let central = op == ViscousOperator::Central;
     let n = 3 * ops.len();
     let rows: Vec<(Vec<(u32, Block)>, [f64; 3])> = ops
         .par_iter()
@@ -64,6 +76,7 @@ pub fn assemble(ops: &[ParticleOps], h: f64, eps: f64, full_stress: bool) -> Sys
             // colscale_b = mu_b / h: p_b = colscale_b q_b.
             let cs_a = o.mu / h;
             let mut diag = 0.0;
+            let mut diag2 = [[0.0; 2]; 2]; // central: sum k e e^T
             let mut e_a = [[0.0; 2]; 2]; // coefficients of v_a in E (row i, col j)
             let mut div_a = [0.0; 2];
             let mut gp_a = [0.0; 2];
@@ -73,9 +86,21 @@ pub fn assemble(ops: &[ParticleOps], h: f64, eps: f64, full_stress: bool) -> Sys
                 let b = w.b as usize;
                 let mu_b = ops[b].mu;
                 let mut m = [[0.0; 3]; 3];
-                diag += w.c;
+                if central {
+                    let e = unit(w.x_ab);
+                    for i in 0..2 {
+                        for j in 0..2 {
+                            m[i][j] -= sm * w.k * e[i] * e[j];
+                            diag2[i][j] += w.k * e[i] * e[j];
+                        }
+                    }
+                } else {
+                    diag += w.c;
+                }
                 for i in 0..2 {
-                    m[i][i] -= sm * w.c;
+                    if !central {
+                        m[i][i] -= sm * w.c;
+                    }
                     // grad p
                     m[i][2] += sm * w.g_w[i] * mu_b / h;
                     gp_a[i] -= w.g_w[i];
@@ -97,11 +122,33 @@ pub fn assemble(ops: &[ParticleOps], h: f64, eps: f64, full_stress: bool) -> Sys
                 blk.push((w.b, m));
             }
             for w in &o.bnd {
-                diag += w.c * w.beta;
                 let g = w.known();
+                if central {
+                    // k e e^T (M v_a - known_central), M = I + (beta - 1) Q (geometry.rs).
+                    let e = unit(w.x_ab);
+                    let gc = w.known_central();
+                    let eg = e[0] * gc[0] + e[1] * gc[1];
+                    // e^T M, row: M's columns are M e_x, M e_y.
+                    let mx = add(w.turn([1.0, 0.0]), [0.0; 2]);
+                    let my = w.turn([0.0, 1.0]);
+                    let em = [
+                        e[0] + (w.beta - 1.0) * (e[0] * mx[0] + e[1] * mx[1]),
+                        e[1] + (w.beta - 1.0) * (e[0] * my[0] + e[1] * my[1]),
+                    ];
+                    for i in 0..2 {
+                        rhs[i] += sm * w.k * e[i] * eg;
+                        for j in 0..2 {
+                            diag2[i][j] += w.k * e[i] * em[j];
+                        }
+                    }
+                } else {
+                    diag += w.c * w.beta;
+                }
                 // Gradient terms see the ghost velocity v_B - v_a = g - beta v_a (geometry.rs).
                 for i in 0..2 {
-                    rhs[i] += sm * w.c * g[i];
+                    if !central {
+                        rhs[i] += sm * w.c * g[i];
+                    }
                     div_a[i] += w.beta * w.g_all[i];
                     // -div: known part -g_all . g moves to the right-hand side with + sign.
                     rhs[2] += sc * w.g_all[i] * g[i];
@@ -117,6 +164,9 @@ pub fn assemble(ops: &[ParticleOps], h: f64, eps: f64, full_stress: bool) -> Sys
             let d = &mut blk[0].1;
             for i in 0..2 {
                 d[i][i] += sm * diag;
+                for j in 0..2 {
+                    d[i][j] += sm * diag2[i][j];
+                }
                 d[i][2] += sm * gp_a[i] * cs_a;
                 d[2][i] += sc * div_a[i];
                 if full_stress {
@@ -160,5 +210,5 @@ pub fn assemble(ops: &[ParticleOps], h: f64, eps: f64, full_stress: bool) -> Sys
         rhs[3 * a..3 * a + 3].copy_from_slice(&r);
     }
     let scale = ops.iter().map(|o| (o.vol * o.mu).sqrt() / h).collect();
-    System { n, ptr, cols, blocks, rhs, scale }
+    System { n, ptr, cols, blocks, rhs, scale, central }
 }

@@ -12,11 +12,22 @@
 //! force is the point where it crosses the wall: the projection of the pair midpoint on the pin
 //! surface (with the arm at the tool particle, as `schemes/rates.rs` does, V4 comes out 6% low at
 //! dx = 0.25 mm, with the arm at the workpiece particle 6% high).
-//! Heat: q_a = beta 2 mu_a D_a:D_a (W/m3) with the corrected velocity gradient.
+//! With the central operator (`physics/central_moment.rs`) the pair forces are along x_aB: they
+//! are objective (the lab and the tool frame give the same force) and have the same moment about
+//! the pin centre wherever the arm is taken on their line, so the torque needs no frame or arm
+//! choice.
+//!
+//! Heat: q_a = beta 2 mu_a D_a:D_a (W/m3) with the corrected velocity gradient (Laplacian and
+//! full-stress operators). With the central operator q_a is beta times the power its own pair
+//! forces dissipate: half of k_ab (e . v_ab)^2 between workpiece particles to each, and
+//! k_aB (e . (v_a - v_B,ghost)) (e . (v_a - v_B)) of a boundary pair (its force times the real
+//! relative velocity, as the explicit scheme's `physics/plastic_heating.rs`) to a. The sum over
+//! the particles is then the work of the viscous forces exactly, and the energy ledger closes up
+//! to the work of the pressure forces (measured: `stirsph verify energy-balance-qs`).
 use rayon::prelude::*;
 
 use super::assembly::assemble;
-use super::geometry::{build_ops, velocity_gradient, Boundaries, ParticleOps, Side};
+use super::geometry::{build_ops, unit, velocity_gradient, Boundaries, ParticleOps, Side};
 use super::solver::LinearSolver;
 use crate::case::{QuasiStatic, ViscousOperator};
 use crate::model::Model;
@@ -51,6 +62,8 @@ pub struct SolveReport {
 pub struct FlowField {
     /// D:D (1/s2) per workpiece particle.
     pub dd: Vec<f64>,
+    /// Plastic heating per workpiece particle, beta x dissipation (W/m3).
+    pub heating: Vec<f64>,
     pub loads: Loads,
     pub report: SolveReport,
 }
@@ -58,7 +71,7 @@ pub struct FlowField {
 /// Solves for v and p of the workpiece at time `t` (tool and wall velocities already set).
 pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet, bd: &Boundaries, nb: &SetNeighbors, lin: &mut LinearSolver) -> Result<FlowField, String> {
     let start = std::time::Instant::now();
-    let full = q.viscous_operator == ViscousOperator::FullStress;
+    let op = q.viscous_operator;
     let law = &model.law;
     let h = model.h;
     let n = work.len();
@@ -67,8 +80,8 @@ pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet
     let mut report = SolveReport::default();
     let mut ops: Vec<ParticleOps>;
     loop {
-        ops = build_ops(model, t, work, bd, nb, &mu, full);
-        let sys = assemble(&ops, h, q.pressure_stabilisation, full);
+        ops = build_ops(model, t, work, bd, nb, &mu, op);
+        let sys = assemble(&ops, h, q.pressure_stabilisation, op);
         let reuse = q.reuse_factorisation;
         lin.tolerance = Some(q.linear_tolerance);
         let t1 = std::time::Instant::now();
@@ -118,19 +131,40 @@ pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet
 
     let dd: Vec<f64> = (0..n).into_par_iter().map(|a| d_double_dot(velocity_gradient(&ops[a], a, &work.v))).collect();
     let t_l = std::time::Instant::now();
-    let loads = loads(model, work, &ops, bd, &dd);
+    let heating: Vec<f64> = if op == ViscousOperator::Central {
+        (0..n).into_par_iter().map(|a| model.beta * central_dissipation(&ops[a], a, &work.v)).collect()
+    } else {
+        (0..n).map(|a| model.beta * 2.0 * work.mu[a] * dd[a]).collect()
+    };
+    let loads = loads(model, work, &ops, bd, &heating, op == ViscousOperator::Central);
     report.loads_s = t_l.elapsed().as_secs_f64();
     report.torque_lab = loads.1[0];
     report.torque_arm_a = loads.1[1];
     report.torque_arm_wall = loads.1[2];
     report.wall_s = start.elapsed().as_secs_f64();
     report.operators_s = report.wall_s - report.linear_solve_s - report.loads_s;
-    Ok(FlowField { dd, loads: loads.0, report })
+    Ok(FlowField { dd, heating, loads: loads.0, report })
+}
+
+/// Power per unit volume (W/m3) that the central pair forces dissipate at a (see the module doc).
+pub fn central_dissipation(o: &ParticleOps, a: usize, v: &[V2]) -> f64 {
+    let va = v[a];
+    let mut p = 0.0;
+    for w in &o.work {
+        let e = unit(w.x_ab);
+        let ev = dot(e, sub(va, v[w.b as usize]));
+        p += 0.5 * w.k * ev * ev;
+    }
+    for w in &o.bnd {
+        let e = unit(w.x_ab);
+        p += w.k * dot(e, w.rel_central(va)) * dot(e, sub(va, w.v_b));
+    }
+    p
 }
 
 /// (loads, lab-frame torque).
-fn loads(model: &Model, work: &ParticleSet, ops: &[ParticleOps], bd: &Boundaries, dd: &[f64]) -> (Loads, [f64; 3]) {
-    let beta = model.beta;
+fn loads(model: &Model, work: &ParticleSet, ops: &[ParticleOps], bd: &Boundaries, heating: &[f64], central: bool) -> (Loads, [f64; 3]) {
+    let _ = model;
     let per: Vec<(V2, f64, f64, f64, f64, f64, f64)> = (0..work.len())
         .into_par_iter()
         .map(|a| {
@@ -140,6 +174,23 @@ fn loads(model: &Model, work: &ParticleSet, ops: &[ParticleOps], bd: &Boundaries
             let (mut force, mut torque, mut torque_lab, mut power, mut ta, mut tw) = ([0.0; 2], 0.0, 0.0, 0.0, 0.0, 0.0);
             for w in &o.bnd {
                 let fp = scale(w.vgrad, -2.0 * o.vol * pa);
+                if central {
+                    // Pair force on a, along x_aB; its moment is the same anywhere on that line.
+                    let e = unit(w.x_ab);
+                    let f = add(scale(e, -o.vol * w.k * dot(e, w.rel_central(va))), fp);
+                    match w.side {
+                        Side::Tool => {
+                            force = add(force, f);
+                            let t = cross(w.x_b, f);
+                            torque += t;
+                            torque_lab += t;
+                            ta += t;
+                            tw += t;
+                        }
+                        Side::Wall => power += dot(f, w.v_b),
+                    }
+                    continue;
+                }
                 match w.side {
                     Side::Tool => {
                         let (_, _, vel, om) = bd.pin.unwrap();
@@ -160,7 +211,7 @@ fn loads(model: &Model, work: &ParticleSet, ops: &[ParticleOps], bd: &Boundaries
                     }
                 }
             }
-            let heat = beta * 2.0 * o.mu * dd[a] * o.vol;
+            let heat = heating[a] * o.vol;
             (force, torque, torque_lab, power, heat, ta, tw)
         })
         .collect();

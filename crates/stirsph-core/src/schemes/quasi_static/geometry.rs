@@ -1,6 +1,7 @@
 //! Per-particle operator weights of the quasi-static scheme, computed once per solve from the
 //! neighbour lists: the Morris viscous coefficients, the corrected (renormalised) gradient weights
-//! and the boundary data (Morris extrapolation factor, rigid wall velocity).
+//! and the boundary data (Morris extrapolation factor, rigid wall velocity); with the central
+//! operator also the fourth-moment-corrected central coefficients k_ab (`physics/central_moment.rs`).
 //!
 //! Corrected gradient (first-order consistent also where the support is one-sided):
 //! grad f_a = sum_b g_ab (f_b - f_a),  g_ab = B_a^-1 V_b grad_a W_ab,
@@ -9,12 +10,13 @@
 //! live on the workpiece only).
 use rayon::prelude::*;
 
-use crate::case::BoundaryVelocity;
+use crate::case::{BoundaryVelocity, ViscousOperator};
 use crate::domain::WallShape;
 use crate::model::Model;
 use crate::neighbors::NeighborList;
 use crate::particles::ParticleSet;
-use crate::physics::boundary_velocity::morris_beta;
+use crate::physics::boundary_velocity::{morris_beta, rotate, rotation_about};
+use crate::physics::central_moment::{central_corrections, gamma};
 use crate::physics::laplacian_moment::{laplacian_moments, pair_factor};
 use crate::physics::viscous_cleary::harmonic_mean;
 use crate::schemes::neighbors::SetNeighbors;
@@ -35,6 +37,9 @@ pub struct WorkNb {
     /// -div(mu grad v)_a ~ sum_b c_ab (v_a - v_b); kappa_ab = 2 / (m_a + m_b) renormalises the
     /// second moment (`physics/laplacian_moment.rs`).
     pub c: f64,
+    /// Central coefficient k_ab = mu_ab gamma_ab (S_a + S_b)/2 >= 0 (`physics/central_moment.rs`;
+    /// 0 unless the operator is central): -div(mu (2D + tr D I))_a ~ sum_b k_ab e (e . (v_a - v_b)).
+    pub k: f64,
     /// 2 V_b (x_ab . grad W)/(r^2 + eta^2) < 0: Lap f_a ~ sum_b lap (f_a - f_b).
     pub lap: f64,
     /// Corrected gradient weight over all neighbours.
@@ -54,6 +59,12 @@ pub struct BndNb {
     /// c_ab with mu_a (full-stress: mu extrapolated to the pair midpoint) and kappa = 1 / m_a, as
     /// for workpiece pairs.
     pub c: f64,
+    /// Central coefficient mu_a gamma_aB S_a(e_aB) (0 unless the operator is central).
+    pub k: f64,
+    /// (cos, sin) of the angle from x_a to x_B about the pin centre or a circular wall's centre
+    /// (central operator; (1, 0) otherwise and for straight walls): the central pair extrapolates a's relative velocity to B
+    /// turned with the wall, see [`BndNb::rel_central`].
+    pub rot: V2,
     /// Morris factor beta = 1 + d_B / max(d_A, dx/2) (1 for prescribed boundary velocity).
     pub beta: f64,
     /// Rigid velocity of this boundary at x_a and the boundary particle's own velocity.
@@ -82,6 +93,27 @@ impl BndNb {
     #[inline]
     pub fn ghost(&self, v_a: V2) -> V2 {
         sub(self.known(), scale(v_a, self.beta - 1.0))
+    }
+
+    /// Relative velocity v_a - v_B of the central pair with B's turned ghost velocity
+    /// (`physics/boundary_velocity.rs`, `central_relative_velocity`; without the turn the fluid
+    /// slipped at V4's inner cylinder, u_theta 0.8% low there at dx = 0.25 mm):
+    /// M v_a - known_central with M = I + (beta - 1) Q.
+    #[inline]
+    pub fn rel_central(&self, v_a: V2) -> V2 {
+        sub(add(v_a, scale(self.turn(v_a), self.beta - 1.0)), self.known_central())
+    }
+
+    /// v_w(x_B) + (beta - 1) Q v_w(x_a).
+    #[inline]
+    pub fn known_central(&self) -> V2 {
+        add(self.v_b, scale(self.turn(self.vw_a), self.beta - 1.0))
+    }
+
+    /// Q u.
+    #[inline]
+    pub fn turn(&self, u: V2) -> V2 {
+        rotate(self.rot, u)
     }
 }
 
@@ -121,7 +153,9 @@ fn mat_vec(m: [[f64; 2]; 2], v: V2) -> V2 {
 }
 
 /// Builds the operator weights of every workpiece particle at time `t` with viscosities `mu`.
-pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb: &SetNeighbors, mu: &[f64], need_grad_mu: bool) -> Vec<ParticleOps> {
+pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb: &SetNeighbors, mu: &[f64], op: ViscousOperator) -> Vec<ParticleOps> {
+    let need_grad_mu = op == ViscousOperator::FullStress;
+    let central = op == ViscousOperator::Central;
     let k = model.kernel;
     let eta2 = model.eta2;
     let per = model.periodic;
@@ -129,6 +163,7 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
     let d_min = 0.5 * model.dx;
     let _ = t;
     let moment = laplacian_moments(model, work, bd.tool, bd.wall, nb);
+    let corr = if central { central_corrections(model, work, bd.tool, bd.wall, nb) } else { Vec::new() };
     (0..work.len())
         .into_par_iter()
         .map(|a| {
@@ -143,25 +178,34 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
                 let fr = k.f_over_r(r2.sqrt());
                 let vgrad = scale(x_ab, fr * vol_b);
                 let f = 2.0 * vol_b * fr * r2 / (r2 + eta2);
-                (x_ab, vgrad, f)
+                let gam = if central { gamma(vol_b, fr, r2, eta2) } else { 0.0 };
+                (x_ab, vgrad, f, gam)
             };
             for &b in nb.ww.row(a) {
                 let bu = b as usize;
-                let (x_ab, vgrad, lap) = geom(work.x[bu], work.mass[bu] / work.rho[bu]);
+                let (x_ab, vgrad, lap, gam) = geom(work.x[bu], work.mass[bu] / work.rho[bu]);
                 for i in 0..2 {
                     for j in 0..2 {
                         b_w[i][j] -= vgrad[i] * x_ab[j];
                     }
                 }
                 let c = -harmonic_mean(mu_a, mu[bu]) * lap * pair_factor(moment[a], moment[bu]);
-                ops.work.push(WorkNb { b, c, lap, g_all: [0.0; 2], g_w: [0.0; 2], vgrad, x_ab });
+                let k = if central {
+                    let e = unit(x_ab);
+                    // S_a at the direction a -> b, S_b at b -> a (the odd part of S flips).
+                    let f = 0.5 * (corr[a].s(scale(e, -1.0)) + corr[bu].s(e));
+                    harmonic_mean(mu_a, mu[bu]) * gam * f
+                } else {
+                    0.0
+                };
+                ops.work.push(WorkNb { b, c, k, lap, g_all: [0.0; 2], g_w: [0.0; 2], vgrad, x_ab });
             }
             b_all = add2(b_all, b_w);
             let mut push_bnd = |side: Side, set: &ParticleSet, list: &NeighborList| {
                 for &b in list.row(a) {
                     let bu = b as usize;
                     let xb = set.x[bu];
-                    let (x_ab, vgrad, lap) = geom(xb, set.mass[bu] / set.rho[bu]);
+                    let (x_ab, vgrad, lap, gam) = geom(xb, set.mass[bu] / set.rho[bu]);
                     for i in 0..2 {
                         for j in 0..2 {
                             b_all[i][j] -= vgrad[i] * x_ab[j];
@@ -181,7 +225,18 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
                             (beta, set.v[bu], xb)
                         }
                     };
-                    ops.bnd.push(BndNb { side, b, c: -mu_a * lap / moment[a], beta, vw_a, v_b: set.v[bu], g_all: [0.0; 2], vgrad, x_ab, x_b: x_rel });
+                    let k = if central { mu_a * gam * corr[a].s(scale(unit(x_ab), -1.0)) } else { 0.0 };
+                    // The centre the wall curves about: the pin's, or a circular wall's.
+                    let centre = match (side, bd.pin, bd.walls) {
+                        (Side::Tool, Some((c, ..)), _) => Some(c),
+                        (Side::Wall, _, Some(WallShape::Circle { c, .. })) => Some(c),
+                        _ => None,
+                    };
+                    let rot = match centre {
+                        Some(c) if central => rotation_about(c, xa, xb),
+                        _ => [1.0, 0.0],
+                    };
+                    ops.bnd.push(BndNb { side, b, c: -mu_a * lap / moment[a], k, rot, beta, vw_a, v_b: set.v[bu], g_all: [0.0; 2], vgrad, x_ab, x_b: x_rel });
                 }
             };
             if bd.pin.is_some() {
@@ -224,6 +279,17 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
             ops
         })
         .collect()
+}
+
+/// x / |x| (zero for zero).
+#[inline]
+pub fn unit(x: V2) -> V2 {
+    let r = norm(x);
+    if r > 0.0 {
+        scale(x, 1.0 / r)
+    } else {
+        [0.0; 2]
+    }
 }
 
 fn add2(a: [[f64; 2]; 2], b: [[f64; 2]; 2]) -> [[f64; 2]; 2] {

@@ -110,7 +110,8 @@ pub struct QsCache {
     /// Loads of the last solve (torque, force, power), heating per volume of each particle.
     pub loads: Loads,
     pub dd: Vec<f64>,
-    /// Plastic heating beta 2 mu D:D (W/m3) and mu of every workpiece particle at the last solve.
+    /// Plastic heating (W/m3: beta 2 mu D:D, or the central operator's pair dissipation, `flow.rs`)
+    /// and mu of every workpiece particle at the last solve.
     pub q: Vec<f64>,
     pub mu_solve: Vec<f64>,
     /// Largest |dT/dt| expected over the next step (K/s): conduction minus losses of the last
@@ -178,7 +179,7 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     cache.stats.profile.loads_s += f.report.loads_s;
     cache.stats.last = f.report.clone();
     let t_snap = std::time::Instant::now();
-    let q: Vec<f64> = (0..st.work.len()).map(|a| model.beta * 2.0 * st.work.mu[a] * f.dd[a]).collect();
+    let q: Vec<f64> = f.heating.clone();
     cache.snapshot = Some(Snapshot::new(model, centre(model, st.time), [&st.work, &st.tool, &st.wall], &q));
     cache.heat_rate_max = net_rate_max(model, &st.work, &cache.cond_rate, &q);
     cache.q = q;

@@ -89,7 +89,7 @@ use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::{Conj, Mat, MatMut, MatRef, Par, Side};
 use rayon::prelude::*;
 
-use super::assembly::System;
+use super::assembly::{Block, System};
 use crate::case::LinearSolverKind;
 
 /// Default relative residual of the iteration (`solver.quasi_static.linear_tolerance`); a solve
@@ -396,8 +396,7 @@ fn build_s(sys: &System, tpos: &[usize], pattern: Option<(&[usize], &[usize])>) 
             for k in sys.ptr[b]..sys.ptr[b + 1] {
                 let a = sys.cols[k] as usize;
                 // A(3a + i, 3b + j) = block (a, b)[i][j]; A(3b + j, 3a + i) = block (b, a)[j][i].
-                let mab = &sys.blocks[tpos[k]];
-                let mba = &sys.blocks[k];
+                let (mab, mba) = if sys.central { (&iso(&sys.blocks[tpos[k]]), &iso(&sys.blocks[k])) } else { (&sys.blocks[tpos[k]], &sys.blocks[k]) };
                 let (ra, rb) = (r[a], r[b]);
                 for (j, cj) in c.iter_mut().enumerate() {
                     let q = 3 * b + j;
@@ -426,6 +425,24 @@ fn build_s(sys: &System, tpos: &[usize], pattern: Option<(&[usize], &[usize])>) 
         })
         .collect();
     from_columns(sys.n, per)
+}
+
+/// A block with its velocity-velocity part replaced by its isotropic part (trace / 2) I, for the
+/// central operator's S. Its blocks k e e^T are not diagonally dominant: dropped and lumped
+/// entry by entry as the Morris blocks are, S lost its quasi-definiteness (zero pivots of the
+/// LDL^T in the soft layer of the weld, 186 of 189 solves fell back to the LU on the 0.5 mm
+/// weld: 347 s instead of 271 s). Tried and rejected (0.5 mm weld to 1 s, 2026-12-14): the full
+/// blocks, each pair's velocity block kept or dropped whole and not lumped (S positive by
+/// construction): 25-40 iterations per solve, as with the isotropic part, but 16 of 24 solves fell
+/// back to the LU (not converged within the cap) against none.
+fn iso(m: &Block) -> Block {
+    let mut o = *m;
+    let t = 0.5 * (m[0][0] + m[1][1]);
+    o[0][0] = t;
+    o[1][1] = t;
+    o[0][1] = 0.0;
+    o[1][0] = 0.0;
+    o
 }
 
 /// The n x n CSC matrix of per-particle column triples (row indices, values), in column order.

@@ -25,6 +25,9 @@ pub fn annulus(dx: f64, op: ViscousOperator) -> Case {
     c.material.viscosity = MU;
     c.thermal.h_edge = 0.0;
     c.particles.dx = dx;
+    if std::env::var_os("QS_PRESCRIBED").is_some() {
+        c.solver.boundary_velocity = crate::case::BoundaryVelocity::Prescribed;
+    }
     c
 }
 
@@ -54,7 +57,7 @@ fn v4_exact(r: f64) -> f64 {
 #[test]
 fn v4_taylor_couette_in_one_solve() {
     let t_exact = 4.0 * std::f64::consts::PI * MU * W * R1 * R1 * R2 * R2 / (R2 * R2 - R1 * R1);
-    for op in [ViscousOperator::Laplacian, ViscousOperator::FullStress] {
+    for op in [ViscousOperator::Laplacian, ViscousOperator::FullStress, ViscousOperator::Central] {
         let sim = Simulation::new(annulus(2.5e-4, op)).unwrap();
         let st = sim.qs.as_ref().unwrap().stats.clone();
         let (l2, t, t_lab, ur) = couette_errors(&sim, v4_exact);
@@ -63,6 +66,14 @@ fn v4_taylor_couette_in_one_solve() {
         assert_eq!(st.solves, 1);
         assert!(l2 < 0.01, "u_theta L2 {l2}");
         assert!(((t - t_exact) / t_exact).abs() < 0.02, "torque {t} vs {t_exact}");
+        if op == ViscousOperator::Central {
+            // Measured: L2 0.31%, torque -0.30% (1.23% / -1.21% at 0.5 mm, 0.079% / -0.076% at
+            // 0.125 mm: second order). The pair forces are objective: the lab-frame torque is the
+            // torque, without the tool-frame evaluation the Morris form needs.
+            assert!(l2 < 0.005, "central u_theta L2 {l2}");
+            assert!(((t - t_exact) / t_exact).abs() < 0.005, "central torque {t} vs {t_exact}");
+            assert!((t_lab - t).abs() < 1e-9 * t.abs(), "central lab-frame torque {t_lab} vs {t}");
+        }
     }
 }
 
@@ -104,18 +115,39 @@ fn v4b_variable_viscosity_needs_the_full_stress() {
     assert!(et.abs() < 0.03, "full-stress torque error {et}");
     // The Laplacian form misses grad(mu).(grad v)^T: it is measurably worse.
     assert!(l2_lap > 2.0 * l2 || et_lap.abs() > 2.0 * et.abs(), "laplacian L2 {l2_lap}, torque {et_lap}");
+    // The central form is a divergence form: grad mu is in it without an extra term. Measured
+    // L2 0.50%, torque -0.54% (1.9% / -2.0% at 0.5 mm, 0.13% / -0.14% at 0.125 mm).
+    let (l2_c, et_c, _) = v4b(ViscousOperator::Central, 2.5e-4);
+    assert!(l2_c < 0.01, "central u_theta L2 {l2_c}");
+    assert!(et_c.abs() < 0.01, "central torque error {et_c}");
 }
 
 /// Convergence study (prints; `cargo test --release -- --ignored qs_convergence --nocapture`).
 #[test]
 #[ignore]
 fn qs_convergence() {
-    for dx in [5e-4, 2.5e-4, 1.25e-4] {
-        for op in [ViscousOperator::Laplacian, ViscousOperator::FullStress] {
+    let dxs: Vec<f64> = std::env::var("QS_CONV_DX").map(|v| v.split(',').map(|x| x.parse().unwrap()).collect()).unwrap_or(vec![5e-4, 2.5e-4, 1.25e-4]);
+    for dx in dxs {
+        for op in [ViscousOperator::Laplacian, ViscousOperator::FullStress, ViscousOperator::Central] {
             let sim = Simulation::new(annulus(dx, op)).unwrap();
             let (l2, t, t_lab, _) = couette_errors(&sim, v4_exact);
             let t_exact = 4.0 * std::f64::consts::PI * MU * W * R1 * R1 * R2 * R2 / (R2 * R2 - R1 * R1);
             eprintln!("V4 {op:?} dx = {dx:e}: n = {}, L2 = {l2:.4e}, torque err {:.3e} (lab {t_lab:.2}), heat/(beta P) - 1 = {:.3e}, solve {:.2} s", sim.state.work.len(), t / t_exact - 1.0, sim.loads.heat / (sim.model.beta * sim.loads.power) - 1.0, sim.qs.as_ref().unwrap().stats.solve_wall_s);
+            if std::env::var_os("QS_CONV_PROFILE").is_some() {
+                let w = &sim.state.work;
+                let mut bins = [(0.0f64, 0.0f64, 0usize); 10];
+                for i in 0..w.len() {
+                    let r = norm(w.x[i]);
+                    let k = (((r - R1) / (R2 - R1)) * 10.0).floor().clamp(0.0, 9.0) as usize;
+                    let ut = cross(w.x[i], w.v[i]) / r;
+                    let ur = (w.x[i][0] * w.v[i][0] + w.x[i][1] * w.v[i][1]) / r;
+                    bins[k].0 += (ut - v4_exact(r)) / (W * R1);
+                    bins[k].1 = bins[k].1.max(ur.abs() / (W * R1));
+                    bins[k].2 += 1;
+                }
+                let s: Vec<String> = bins.iter().map(|(e, u, n)| format!("{:+.2e}/{:.1e}", e / *n as f64, u)).collect();
+                eprintln!("   mean u_theta error / (W R1), max |u_r|, by r: {}", s.join(" "));
+            }
             v4b(op, dx);
         }
     }
@@ -180,6 +212,24 @@ fn pressure_is_free_of_checkerboard_modes() {
     assert!(rows[0].2 < 0.05, "plate pressure high-pass fraction {}", rows[0].2);
     // Without (almost) any stabilisation the odd-even modes appear.
     assert!(rows[2].2 > 4.0 * rows[0].2, "unstabilised high-pass {} vs stabilised {}", rows[2].2, rows[0].2);
+}
+
+/// The central operator's heating is its own pair dissipation: with the tool power from the same
+/// pair forces the balance is an identity of the discrete system, up to the work of the pressure
+/// forces and the solver tolerance (measured -2.8e-6 on V4 and -1.5e-6 on V4b at dx = 0.25 mm).
+#[test]
+fn central_heat_equals_beta_times_tool_power() {
+    let sim = Simulation::new(annulus(2.5e-4, ViscousOperator::Central)).unwrap();
+    let r = sim.loads.heat / (sim.model.beta * sim.loads.power) - 1.0;
+    let mut c = annulus(2.5e-4, ViscousOperator::Central);
+    c.material.viscosity_law = ViscosityLawKind::RadialPower;
+    c.material.radial_power.mu1 = MU;
+    c.material.radial_power.r1 = R1;
+    c.material.radial_power.exponent = -2.0;
+    let sim_b = Simulation::new(c).unwrap();
+    let rb = sim_b.loads.heat / (sim_b.model.beta * sim_b.loads.power) - 1.0;
+    eprintln!("central: V4 heat/(beta P) - 1 = {r:.3e}, V4b {rb:.3e}");
+    assert!(r.abs() < 1e-4 && rb.abs() < 1e-4, "V4 {r}, V4b {rb}");
 }
 
 #[test]
@@ -302,14 +352,13 @@ fn grid_sampling_matches_the_fit() {
 fn system_of(sim: &Simulation) -> (super::assembly::System, Vec<(f64, f64)>) {
     let (m, st) = (&sim.model, &sim.state);
     let q = &sim.case.solver.quasi_static;
-    let full = q.viscous_operator == ViscousOperator::FullStress;
     let nb = crate::schemes::neighbors::build(m, &st.work, &st.tool, &st.wall, false);
     let pin = m.pin.map(|p| (p.motion.centre(st.time), p.radius, p.motion.velocity, p.motion.omega));
     let bd = super::geometry::Boundaries { tool: &st.tool, wall: &st.wall, pin, walls: m.walls };
-    let ops = super::geometry::build_ops(m, st.time, &st.work, &bd, &nb, &st.work.mu, full);
+    let ops = super::geometry::build_ops(m, st.time, &st.work, &bd, &nb, &st.work.mu, q.viscous_operator);
     let w = &st.work;
     let mv = (0..w.len()).map(|a| (w.mu[a], w.mass[a] / w.rho[a])).collect();
-    (super::assembly::assemble(&ops, m.h, q.pressure_stabilisation, full), mv)
+    (super::assembly::assemble(&ops, m.h, q.pressure_stabilisation, q.viscous_operator), mv)
 }
 
 /// (max |v - v_ref| / max |v_ref|, max |p - p_ref| with both gauged to volume-weighted mean zero
