@@ -149,27 +149,26 @@ class TaylorCouetteQS(TaylorCouette):
     title = "Taylor-Couette, quasi-static scheme"
     overrides = QUASI_STATIC
     notes = """Settings: V4's case file unchanged (end time 1e-6 s and its output schedule included) with
-`solver.scheme = "quasi-static"` and that scheme's defaults (full-stress operator, pressure
-stabilisation 0.5, Morris-extrapolated wall velocity, a re-solve every 5 steps); the file's
-explicit-scheme keys (gauge equation of state, XSPH) do not apply. Without inertia the steady
-state is the one solve at t = 0. The step is bound by advection (0.2 h / |v|max = 1.3 ms), so
-each 1e-7 s output interval is one step: 10 steps, 2 solves, 1 LU; the particles move 2e-4 dx.
+`solver.scheme = "quasi-static"` and that scheme's defaults (the central operator: Cleary's pair
+form with the fourth-moment correction, `physics/central_moment.rs`; pressure stabilisation 0.5,
+Morris-extrapolated wall velocity turned with the curved walls, a re-solve every 20 steps); the
+file's explicit-scheme keys (gauge equation of state, XSPH, viscous form) do not apply. Without
+inertia the steady state is the one solve at t = 0; each 1e-7 s output interval is one step.
 
 u_theta is measured as for V4, on the `radial` line at the end time: 0.83% at the default
-dx = 0.25 mm, close to the 1% bound. The solved field is better: 0.31% on the same line at
-t = 0 (0.30% particle-weighted, `quasi_static/tests.rs`). After a step a particle carries the
-velocity it was advected with, the first-order moving-least-squares sample of the solved cloud
-(`advection.rs`), whose support next to the pin takes in the tool particles' rigid velocity:
-at the first sample (r = 2.75 mm) the error grows from -0.44% to -1.8% of W R1, while away from
-the pin (r > R1 + 3 dx) the line error is 0.26-0.27% either way. At dx = 0.375 mm the line
-gives 0.90% for the solved field and 2.3% after a step, so the test suite runs this entry at
-the default dx with two steps (tests/test_verify_quasi_static.py). That sample is also the
-velocity the weld's particles are advected with next to the pin.
+dx = 0.25 mm, 0.26% at the fine dx = 0.167 mm. The solved field is 0.31% particle-weighted
+(`quasi_static/tests.rs`: 1.23% / 0.31% / 0.079% at dx = 0.5 / 0.25 / 0.125 mm, second order).
+After a step a particle carries the velocity it was advected with, the first-order moving-least-
+squares sample of the solved cloud (`advection.rs`), whose support next to the pin takes in the
+tool particles' rigid velocity: that is the difference between the line's 0.83% and the solve's
+0.31% (tests/test_verify_quasi_static.py, test_v4_sampling_after_a_step). That sample is also
+the velocity the weld's particles are advected with next to the pin.
 
-The torque is -0.13% (bound 2%), 0.024% at the fine dx = 0.167 mm (+0.084% at 0.125 mm,
-docs/model.md). Before the second-moment renormalisation of the Morris sum (described under V4)
-it was +0.18%, +0.35% and +0.40%: a constant offset of the effective viscosity (the sum's second
-moment, 1.0032 on these rings), so the fine run's "does better" check failed."""
+The torque is -0.30% (bound 2%), -0.13% at the fine dx (-1.21% / -0.30% / -0.076% at
+0.5 / 0.25 / 0.125 mm for the solve). The central pair forces are objective: the torque is that
+of the lab-frame pair forces, with no frame or arm choice. Heat = beta x tool power to 3e-6.
+With the full-stress operator (the default until 2026-12-14): -0.13% and +0.024%, u_theta 0.83%
+on the line; its heating missed the tool power by 1.4% here."""
 
 
 class TaylorCouetteVariableMuQS(TaylorCouetteVariableMu):
@@ -179,14 +178,16 @@ class TaylorCouetteVariableMuQS(TaylorCouetteVariableMu):
     name, base = "taylor-couette-variable-mu-qs", "taylor-couette-variable-mu"
     title = "Taylor-Couette, mu ~ r^-2, quasi-static scheme"
     overrides = QUASI_STATIC
-    notes = """Settings: V4b's case file unchanged (to 4e-6 s: 20 steps, 1 solve, no LU) with
+    notes = """Settings: V4b's case file unchanged (to 4e-6 s: 20 steps, 1 solve) with
 `solver.scheme = "quasi-static"` and its defaults, as V4 with the quasi-static scheme (the file's
-`solver.viscous_form` is an explicit-scheme key). Its default full-stress operator carries
-grad(mu).(grad v)^T, as the explicit scheme's `full-stress` form: u_theta 0.41% on the line (the solved field 0.10% particle-weighted, `quasi_static/tests.rs`; the difference is the sampling next to the
-pin after a step, described under V4 with the quasi-static scheme), torque +0.78% (bound 3%),
-+0.50% at the fine dx = 0.167 mm (+1.5% and +1.2% before the second-moment renormalisation of
-the Morris sum, V4). With `solver.quasi_static.viscous_operator = "laplacian"`
+`solver.viscous_form` is an explicit-scheme key). The default central operator is a divergence
+form, div(mu (2 D + tr D I)) with mu at each pair, so grad(mu).(grad v)^T is in it without an
+extra term: u_theta 0.92% on the line (0.50% for the solved field, particle-weighted,
+`quasi_static/tests.rs`; the difference is the sampling next to the pin after a step, described
+under V4 with the quasi-static scheme), 0.41% at the fine dx = 0.167 mm; torque -0.54% (bound 3%),
+-0.24% at the fine dx (solve: -2.04% / -0.54% / -0.14% at 0.5 / 0.25 / 0.125 mm, second order).
+The full-stress operator (Morris + E, the default until 2026-12-14) gave u_theta 0.41% and torque
++0.78% (+0.50% fine; first order). With `solver.quasi_static.viscous_operator = "laplacian"`
 u_theta is 34% off (docs/model.md)."""
-
 
 CASES = [TaylorCouette(), TaylorCouetteQS(), TaylorCouetteVariableMu(), TaylorCouetteVariableMuQS()]

@@ -337,9 +337,12 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     // Between solves the field is frozen and the material softens: its dissipation is the
     // solve's with each particle's mu(T) (the heating above), and so is the power the tool
     // supplies to it (for the frozen field, power = dissipation). Torque, force and power are
-    // scaled by the same ratio, so that the ledger's work stays consistent with the heat.
+    // scaled by the same ratio, so that the ledger's work stays consistent with the heat. The
+    // step right after a solve too: its heating also falls with mu(T) in the sub-steps where a
+    // particle softens (with its loads left at the solve's, V8-qs at dx = 0.8 mm gave heat /
+    // (beta work) - 1 = -3.8e-3 instead of -1.8e-3, the same with a solve every step).
     let mut loads = cache.loads;
-    if cache.loads.heat > 0.0 && !fresh {
+    if cache.loads.heat > 0.0 {
         let r = (heat / cache.loads.heat).min(1.0);
         loads.power *= r;
         loads.torque *= r;
