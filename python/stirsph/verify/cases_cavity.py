@@ -47,8 +47,14 @@ Reynolds number (the Stokes-flow centre is at y = 0.76). Near the lid u changes 
 between 10 and 20 s (y = 0.953: +0.007 then +0.027), the unsteadiness of the weakly compressible
 run. Two settings tried at 50 across (2026-12-14): the sound speed for Mach 0.05 instead of 0.1
 gives 0.041 at 20 s and 0.040 at 10 s (within the single-run spread of the Mach 0.1 runs), and the paper's equation of state P = c^2 rho, a background pressure 200
-times the lid's dynamic pressure, 0.79. What lowers the effective Reynolds number (particle
-disorder, the lid's corners, the wall treatment) was not isolated.
+times the lid's dynamic pressure, 0.79. Cleary's central form with the fourth-moment correction
+(`--set solver.viscous_form="cleary"`, objective, its dissipation the true one; 2026-12-14, third
+session, 142 s) gives 0.036 at both times (u 0.026, v 0.036): not better, so the viscous operator
+is not what lowers the effective Reynolds number. Nor does plain particle shifting: the
+quasi-static scheme's dr = -C h |v| dt grad C (C = 1, all sets, capped at 0.1 dx, no velocity
+correction) added to the drift, as a one-off experiment not kept, gave 0.064 at 10 s and 0.108
+at 20 s. What does (particle disorder that shifting without a velocity correction cannot fix,
+the lid's corners, the wall treatment) was not isolated.
 The run is stable only since walls that keep their place enter continuity at rest (before,
 the lid's tangential velocity faked a divergence at its ends and drew a particle out through
 the top-right corner at t = 0.15 s)."""

@@ -55,3 +55,36 @@ pub fn rotate(q: V2, u: V2) -> V2 {
 pub fn central_relative_velocity(beta: f64, v_a: V2, v_wall_at_b: V2, v_wall_at_a: V2, q: V2) -> V2 {
     add(sub(v_a, v_wall_at_b), scale(rotate(q, sub(v_a, v_wall_at_a)), beta - 1.0))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vec2::{dot, norm};
+
+    /// Shear along a fixed circular wall of radius R about c, u = g (r - R) theta_hat: the turned
+    /// ghost velocity of a boundary particle at another angle is the field's own value there,
+    /// -g d_B theta_hat_B; the unturned mirror points along theta_hat_a and has a radial part.
+    /// A rigid rotation with the wall gives a central pair no relative velocity along x_aB.
+    #[test]
+    fn turned_ghost_is_the_extrapolated_field_on_a_curved_wall() {
+        let (c, r_w, g) = ([0.3, -0.2], 2.5e-3, 40.0);
+        let at = |r: f64, th: f64| [c[0] + r * th.cos(), c[1] + r * th.sin()];
+        let tang = |th: f64| [-th.sin(), th.cos()];
+        let (d_a, d_b, th_a, th_b) = (0.4e-3, 0.7e-3, 0.3, 0.55);
+        let (xa, xb) = (at(r_w + d_a, th_a), at(r_w - d_b, th_b));
+        let v_a = scale(tang(th_a), g * d_a);
+        let beta = morris_beta(d_a, d_b, 0.0);
+        let rel = central_relative_velocity(beta, v_a, [0.0; 2], [0.0; 2], rotation_about(c, xa, xb));
+        let exact_b = scale(tang(th_b), -g * d_b);
+        let err = norm(sub(sub(v_a, rel), exact_b));
+        assert!(err < 1e-12 * g * d_b, "turned ghost off by {err}");
+        let unturned = viscous_relative_velocity(beta, v_a, [0.0; 2], [0.0; 2]);
+        assert!(norm(sub(sub(v_a, unturned), exact_b)) > 0.2 * g * d_b);
+        // Rigid rotation of fluid and wall: v = w x (x - c) everywhere.
+        let w = 20.0;
+        let rigid = |x: V2| [-w * (x[1] - c[1]), w * (x[0] - c[0])];
+        let rel = central_relative_velocity(beta, rigid(xa), rigid(xb), rigid(xa), rotation_about(c, xa, xb));
+        let e = sub(xa, xb);
+        assert!(dot(rel, e).abs() < 1e-12 * w * norm(e) * norm(e), "rigid rotation: e . v_aB = {}", dot(rel, e));
+    }
+}

@@ -434,7 +434,9 @@ fn build_s(sys: &System, tpos: &[usize], pattern: Option<(&[usize], &[usize])>) 
 /// weld: 347 s instead of 271 s). Tried and rejected (0.5 mm weld to 1 s, 2026-12-14): the full
 /// blocks, each pair's velocity block kept or dropped whole and not lumped (S positive by
 /// construction): 25-40 iterations per solve, as with the isotropic part, but 16 of 24 solves fell
-/// back to the LU (not converged within the cap) against none.
+/// back to the LU (not converged within the cap) against none. Scaling the isotropic part by 1/2
+/// or 2 (S's velocity blocks against its pressure blocks; same run): 745 / 102 iterations but
+/// 11 / 21 of 24 solves to the LU, against 1321 iterations and 1 LU fallback as kept.
 fn iso(m: &Block) -> Block {
     let mut o = *m;
     let t = 0.5 * (m[0][0] + m[1][1]);
