@@ -27,7 +27,6 @@
 use rayon::prelude::*;
 
 use super::geometry::{unit, ParticleOps};
-use crate::vec2::add;
 use crate::case::ViscousOperator;
 
 /// Gauge regularisation of the continuity rows (relative to O(1) entries).
@@ -129,7 +128,7 @@ pub fn assemble(ops: &[ParticleOps], h: f64, eps: f64, op: ViscousOperator) -> S
                     let gc = w.known_central();
                     let eg = e[0] * gc[0] + e[1] * gc[1];
                     // e^T M, row: M's columns are M e_x, M e_y.
-                    let mx = add(w.turn([1.0, 0.0]), [0.0; 2]);
+                    let mx = w.turn([1.0, 0.0]);
                     let my = w.turn([0.0, 1.0]);
                     let em = [
                         e[0] + (w.beta - 1.0) * (e[0] * mx[0] + e[1] * mx[1]),

@@ -62,8 +62,8 @@ pub struct BndNb {
     /// Central coefficient mu_a gamma_aB S_a(e_aB) (0 unless the operator is central).
     pub k: f64,
     /// (cos, sin) of the angle from x_a to x_B about the pin centre or a circular wall's centre
-    /// (central operator; (1, 0) otherwise and for straight walls): the central pair extrapolates a's relative velocity to B
-    /// turned with the wall, see [`BndNb::rel_central`].
+    /// (central operator; (1, 0) otherwise and for straight walls): the central pair extrapolates
+    /// a's relative velocity to B turned with the wall, see [`BndNb::rel_central`].
     pub rot: V2,
     /// Morris factor beta = 1 + d_B / max(d_A, dx/2) (1 for prescribed boundary velocity).
     pub beta: f64,
