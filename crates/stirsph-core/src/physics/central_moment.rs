@@ -44,10 +44,9 @@
 use rayon::prelude::*;
 
 use crate::model::Model;
-use crate::neighbors::NeighborList;
 use crate::particles::ParticleSet;
-use crate::schemes::neighbors::SetNeighbors;
-use crate::vec2::{dot, sub, V2};
+use crate::schemes::neighbors::{for_each_support_pair, SetNeighbors};
+use crate::vec2::{dot, V2};
 
 /// Unknowns of the correction: 5 quartic and 4 cubic coefficients.
 pub const N: usize = 9;
@@ -196,27 +195,14 @@ impl Gram {
 pub fn central_corrections(model: &Model, work: &ParticleSet, tool: &ParticleSet, wall: &ParticleSet, nb: &SetNeighbors) -> Vec<Correction> {
     let k = model.kernel;
     let eta2 = model.eta2;
-    let per = model.periodic;
     (0..work.len())
         .into_par_iter()
         .map(|a| {
-            let xa = work.x[a];
             let mut g = Gram::default();
-            let mut add_set = |set: &ParticleSet, list: &NeighborList| {
-                for &b in list.row(a) {
-                    let bu = b as usize;
-                    let x_ab = per.min_image(sub(xa, set.x[bu]));
-                    let r2 = dot(x_ab, x_ab);
-                    g.add(gamma(set.mass[bu] / set.rho[bu], k.f_over_r(r2.sqrt()), r2, eta2), x_ab);
-                }
-            };
-            add_set(work, &nb.ww);
-            if model.pin.is_some() {
-                add_set(tool, &nb.wt);
-            }
-            if model.walls.is_some() {
-                add_set(wall, &nb.wl);
-            }
+            for_each_support_pair(model, work, tool, wall, nb, a, |vol_b, x_ab| {
+                let r2 = dot(x_ab, x_ab);
+                g.add(gamma(vol_b, k.f_over_r(r2.sqrt()), r2, eta2), x_ab);
+            });
             g.solve()
         })
         .collect()

@@ -38,10 +38,9 @@
 use rayon::prelude::*;
 
 use crate::model::Model;
-use crate::neighbors::NeighborList;
 use crate::particles::ParticleSet;
-use crate::schemes::neighbors::SetNeighbors;
-use crate::vec2::{dot, sub, V2};
+use crate::schemes::neighbors::{for_each_support_pair, SetNeighbors};
+use crate::vec2::{dot, V2};
 
 /// Largest correction |m - 1| applied.
 pub const M_CLAMP: f64 = 0.05;
@@ -73,28 +72,15 @@ pub fn pair_factor(m_a: f64, m_b: f64) -> f64 {
 pub fn laplacian_moments(model: &Model, work: &ParticleSet, tool: &ParticleSet, wall: &ParticleSet, nb: &SetNeighbors) -> Vec<f64> {
     let k = model.kernel;
     let eta2 = model.eta2;
-    let per = model.periodic;
     (0..work.len())
         .into_par_iter()
         .map(|a| {
-            let xa = work.x[a];
             let mut m = 0.0;
-            let mut add_set = |set: &ParticleSet, list: &NeighborList| {
-                for &b in list.row(a) {
-                    let bu = b as usize;
-                    let x_ab = per.min_image(sub(xa, set.x[bu]));
-                    let r2 = dot(x_ab, x_ab);
-                    let lap = 2.0 * set.mass[bu] / set.rho[bu] * k.f_over_r(r2.sqrt()) * r2 / (r2 + eta2);
-                    m += moment_term(lap, x_ab, model.dim);
-                }
-            };
-            add_set(work, &nb.ww);
-            if model.pin.is_some() {
-                add_set(tool, &nb.wt);
-            }
-            if model.walls.is_some() {
-                add_set(wall, &nb.wl);
-            }
+            for_each_support_pair(model, work, tool, wall, nb, a, |vol_b, x_ab| {
+                let r2 = dot(x_ab, x_ab);
+                let lap = 2.0 * vol_b * k.f_over_r(r2.sqrt()) * r2 / (r2 + eta2);
+                m += moment_term(lap, x_ab, model.dim);
+            });
             clamp_moment(m)
         })
         .collect()

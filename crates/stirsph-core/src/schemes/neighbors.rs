@@ -9,6 +9,26 @@ use crate::neighbors::{build_neighbor_list, CellGrid, NeighborList};
 use crate::particles::ParticleSet;
 use crate::vec2::{dot, V2};
 
+/// Calls `f(V_b, x_ab)` for every neighbour b of workpiece particle `a` over its whole support:
+/// workpiece, tool and wall neighbours of `nb` (the tool's and the walls' only where the model
+/// has them), with x_ab = x_a - x_b (minimum image).
+pub fn for_each_support_pair(model: &Model, work: &ParticleSet, tool: &ParticleSet, wall: &ParticleSet, nb: &SetNeighbors, a: usize, mut f: impl FnMut(f64, V2)) {
+    let xa = work.x[a];
+    let mut add_set = |set: &ParticleSet, list: &NeighborList| {
+        for &b in list.row(a) {
+            let bu = b as usize;
+            f(set.mass[bu] / set.rho[bu], model.periodic.min_image(crate::vec2::sub(xa, set.x[bu])));
+        }
+    };
+    add_set(work, &nb.ww);
+    if model.pin.is_some() {
+        add_set(tool, &nb.wt);
+    }
+    if model.walls.is_some() {
+        add_set(wall, &nb.wl);
+    }
+}
+
 /// Skin of the cached lists, as a fraction of the kernel support.
 pub const SKIN_FRACTION: f64 = 0.1;
 

@@ -25,9 +25,6 @@ pub fn annulus(dx: f64, op: ViscousOperator) -> Case {
     c.material.viscosity = MU;
     c.thermal.h_edge = 0.0;
     c.particles.dx = dx;
-    if std::env::var_os("QS_PRESCRIBED").is_some() {
-        c.solver.boundary_velocity = crate::case::BoundaryVelocity::Prescribed;
-    }
     c
 }
 
@@ -123,6 +120,8 @@ fn v4b_variable_viscosity_needs_the_full_stress() {
 }
 
 /// Convergence study (prints; `cargo test --release -- --ignored qs_convergence --nocapture`).
+/// QS_CONV_DX=dx1,dx2,... picks the spacings; QS_CONV_PROFILE=1 also prints the mean u_theta
+/// error and the largest |u_r| in ten radial bins (where the error sits).
 #[test]
 #[ignore]
 fn qs_convergence() {
