@@ -23,8 +23,24 @@ from pathlib import Path
 import numpy as np
 
 from .base import QUASI_STATIC, Curve, Metric, Panel, VerifyCase, read_timeseries
+from .wall_layer import wall_layer
 
 BOUND = 0.01
+
+
+def second_half_ratio(ts: dict, beta: float) -> tuple[int, float, float]:
+    """(i, ratio, raw) of the time series ``ts`` over its second half (rows i to the last):
+    heat / (beta x (tool work - kinetic and elastic energy change)) and heat / (beta x work)."""
+    t = ts["t_s"]
+    i = int(np.argmin(np.abs(t - 0.5 * t[-1])))
+    dh = ts["heat_J_per_m"][-1] - ts["heat_J_per_m"][i]
+    dw = ts["work_J_per_m"][-1] - ts["work_J_per_m"][i]
+    dk = ts["kinetic_J_per_m"][-1] - ts["kinetic_J_per_m"][i]
+    # The elastic energy of the weakly compressible system (runs written before the column
+    # existed have none: 0).
+    el = ts.get("elastic_J_per_m")
+    de = 0.0 if el is None else el[-1] - el[i]
+    return i, dh / (beta * (dw - dk - de)), dh / (beta * dw)
 
 
 class EnergyBalance(VerifyCase):
@@ -63,15 +79,7 @@ residual, not XSPH, which only moved it."""
         summary = json.loads((Path(run_dir) / "summary.json").read_text())
         ts = read_timeseries(run_dir)
         t, beta = ts["t_s"], case["material"]["beta"]
-        i = int(np.argmin(np.abs(t - 0.5 * t[-1])))
-        dh = ts["heat_J_per_m"][-1] - ts["heat_J_per_m"][i]
-        dw = ts["work_J_per_m"][-1] - ts["work_J_per_m"][i]
-        dk = ts["kinetic_J_per_m"][-1] - ts["kinetic_J_per_m"][i]
-        # The elastic energy of the weakly compressible system (runs written before the column
-        # existed have none: 0).
-        el = ts.get("elastic_J_per_m")
-        de = 0.0 if el is None else el[-1] - el[i]
-        ratio = dh / (beta * (dw - dk - de))
+        i, ratio, raw = second_half_ratio(ts, beta)
         if case["solver"]["scheme"] == "quasi-static":
             # No inertia: the ledger's kinetic energy is 0 and the ratio is the raw one.
             what = "|heat / (beta x tool work) - 1| (no kinetic energy: quasi-static)"
@@ -90,13 +98,17 @@ residual, not XSPH, which only moved it."""
                      f"of the tool power, the stabilisation {share['stabilisation_power_W_per_m']:.2e} "
                      f"({share['stabilisation_near_tool_W_per_m']:.2e} from the particles that see "
                      "the pin)")
+            try:
+                extra += "; " + wall_layer(Path(run_dir), case).text()
+            except FileNotFoundError:
+                pass
         metrics = {
             "mismatch": Metric(abs(summary["energy_mismatch"]), BOUND,
                                "|stored - stored0 - (heat - loss)| / heat over the run"),
             "heat_vs_beta_work": Metric(
                 abs(ratio - 1.0), BOUND,
                 f"{what} over t in [{t[i]:g}, {t[-1]:g}] s (ratio {ratio:.5f}; raw heat / "
-                f"(beta x work) {dh / (beta * dw):.5f}){extra}"),
+                f"(beta x work) {raw:.5f}){extra}"),
         }
         panels = [Panel("heat rate against beta x tool power", "t (s)", "W/m",
                         [Curve("", t, ts["heat_W_per_m"], beta * ts["power_W_per_m"])])]

@@ -62,7 +62,20 @@
 //! the particle shifting (1 mm -1.33e-3, 0.5 mm -1.30e-3); the consistent (projection)
 //! stabilisation eps (h^2/mu) (Lap p - D G p_last), D G p of the last pressure on the right-hand
 //! side (1 mm -1.79e-3, 0.5 mm -0.99e-3), with the first-moment correction as well (-0.76e-3,
-//! +2.25e-3).
+//! +2.25e-3). Seventh session: a symmetric pair coefficient in the stabilisation, so that it
+//! moves no net volume (sum_a V_a (D v)_a = 0) and its work is a negative quadratic form, with
+//! eps h^2 / mu_a replaced by eps h^2 (1/mu_a + 1/mu_b)/2: -7.8e-4, -8.8e-4, -8.7e-4, -1.38e-3
+//! at 1 / 0.8 / 0.625 / 0.5 mm (S -2.6e-3 to -3.2e-3); by 2 eps h^2 / (mu_a + mu_b): -4.4e-4,
+//! -1.00e-3, -1.11e-3 at 1 / 0.8 / 0.625 mm; by eps h^2 / sqrt(mu_a mu_b): -5.8e-4, -1.28e-3 at
+//! 1 / 0.8 mm. None falls with dx (and each moves the 1 mm torque by 1%: 6818 and 6809 against
+//! 6891 N m/m); not kept.
+//!
+//! The layer, measured on each run's last frame (`python/stirsph/verify/wall_layer.py`, rerun by
+//! `python studies/v8qs_wall_layer.py`; table in docs/validation.md, V8-qs): the wall stress
+//! tau_w = M / (2 pi R^2) is 1.4-1.9e8 Pa, so at the law's floor the velocity gradient at the wall
+//! takes the rim speed U within l = U mu_floor / tau_w = 0.05-0.07 mm, 3.8 to 14 times below the
+//! spacings run (0.25-1 mm); with the floor at 1e-2 A, l = 0.56-0.66 mm, near the spacing, and
+//! there the residual falls with dx.
 use rayon::prelude::*;
 
 use super::geometry::{ParticleOps, Side};
