@@ -1,7 +1,7 @@
 """V8-qs against the spacing, with the pin's wall layer of each run: why the residual of the
 quasi-static energy balance does not fall with dx at the case's viscosity floor.
 
-    python studies/v8qs_wall_layer.py [--dx 1e-3 8e-4 ...] [--floor 1e-3 1e-2] [--out runs/studies/v8qs]
+    python studies/v8qs_wall_layer.py [--dx 1e-3 8e-4 ...] [--floor 1e-3 3e-3 1e-2] [--out runs/studies/v8qs]
 
 Runs cases/verify/energy-balance.toml with ``solver.scheme = "quasi-static"`` (the runs of
 ``stirsph verify energy-balance-qs``) at each spacing and each floor of the viscosity law
@@ -43,8 +43,8 @@ def row(run_dir: Path, case: dict) -> str:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--dx", type=float, nargs="+", default=[1e-3, 8e-4, 6.25e-4, 5e-4, 3.5e-4])
-    p.add_argument("--floor", type=float, nargs="+", default=[1e-3, 1e-2])
+    p.add_argument("--dx", type=float, nargs="+", default=[1e-3, 8e-4, 6.25e-4, 5e-4, 3.5e-4, 2.5e-4])
+    p.add_argument("--floor", type=float, nargs="+", default=[1e-3, 3e-3, 1e-2])
     p.add_argument("--out", type=Path, default=Path("runs/studies/v8qs"))
     a = p.parse_args()
     vc = EnergyBalanceQS()

@@ -139,10 +139,53 @@ solves the tool's loads follow the heating of the frozen field as the material s
 step right after a solve too (without that, -0.0038 at dx = 0.8 mm instead of -0.0018).
 
 **The fine-run rule is missed:** at dx = 0.8 mm the mismatch is 0.0013, below the 1% bound but
-above the default run's 0.0011 (0.0018 and 0.0016 before the pin change). A scan (`stirsph run
-cases/verify/energy-balance.toml --set solver.scheme="quasi-static" --set particles.dx=DX`, the
-ratio over [1, 2] s): -0.00114, -0.00131, -0.00160, -0.00147, -0.00288, -0.00392 at dx = 1,
-0.8, 0.625, 0.5, 0.35, 0.25 mm (sixth session): it grows as dx falls, within the bound.
+above the default run's 0.0011 (0.0018 and 0.0016 before the pin change). It cannot be met at
+any spacing this suite can run (below; seventh session). `python studies/v8qs_wall_layer.py
+--dx 1e-3 8e-4 6.25e-4 5e-4 3.5e-4 2.5e-4 --floor 1e-3 3e-3 1e-2` runs the case at six spacings
+and three floors of the viscosity law (`material.linear_temperature.mu_min_fraction`; 1e-3 is
+the case's) and measures the pin's wall layer on each run's last frame
+(`python/stirsph/verify/wall_layer.py`, the last part of the metric's text above): the first
+particle layer's speed over the rim speed U = omega R, the wall stress tau_w = M / (2 pi R^2),
+and the length l = U mu_floor / tau_w over which the wall's velocity gradient at the law's
+floor takes up the rim speed (2 threads, 2026-12-14):
+
+| dx (mm) | floor / A | heat / (beta work) - 1 | S / P | T_max (C) | first layer | mu first layer (Pa s) | tau_w (Pa) | l (mm) | dx / l | wall (s) |
+|---|---|---|---|---|---|---|---|---|---|---|
+| 1 | 0.001 | -1.14e-03 | -2.09e-03 | 501.3 | 41% | 3.26e+05 | 1.44e+08 | 0.0692 | 14.45 | 5 |
+| 0.8 | 0.001 | -1.31e-03 | -2.21e-03 | 501.3 | 44% | 5.53e+05 | 1.46e+08 | 0.0684 | 11.69 | 9 |
+| 0.625 | 0.001 | -1.60e-03 | -2.91e-03 | 501.5 | 51% | 3.29e+05 | 1.87e+08 | 0.0536 | 11.67 | 16 |
+| 0.5 | 0.001 | -1.47e-03 | -3.38e-03 | 501.6 | 55% | 3.89e+05 | 1.49e+08 | 0.0671 | 7.45 | 32 |
+| 0.35 | 0.001 | -2.79e-03 | -5.74e-03 | 507.3 | 65% | 2e+05 | 1.73e+08 | 0.0578 | 6.06 | 138 |
+| 0.25 | 0.001 | -4.00e-03 | -7.42e-03 | 514.3 | 72% | 2e+05 | 1.5e+08 | 0.0665 | 3.76 | 443 |
+| 1 | 0.003 | -1.14e-03 | -2.08e-03 | 503.4 | 41% | 6e+05 | 1.45e+08 | 0.208 | 4.82 | 7 |
+| 0.8 | 0.003 | -1.30e-03 | -2.21e-03 | 503.2 | 44% | 6e+05 | 1.46e+08 | 0.206 | 3.88 | 10 |
+| 0.625 | 0.003 | -1.61e-03 | -2.87e-03 | 505.9 | 50% | 6e+05 | 1.85e+08 | 0.162 | 3.86 | 18 |
+| 0.5 | 0.003 | -1.52e-03 | -3.38e-03 | 507.1 | 54% | 6e+05 | 1.48e+08 | 0.203 | 2.46 | 34 |
+| 0.35 | 0.003 | -2.64e-03 | -5.18e-03 | 513.3 | 64% | 6e+05 | 1.56e+08 | 0.193 | 1.82 | 124 |
+| 0.25 | 0.003 | -3.19e-03 | -5.89e-03 | 521.8 | 72% | 6e+05 | 1.48e+08 | 0.202 | 1.23 | 352 |
+| 1 | 0.01 | -2.02e-03 | -3.70e-03 | 524.0 | 45% | 2e+06 | 1.52e+08 | 0.656 | 1.52 | 5 |
+| 0.8 | 0.01 | -1.82e-03 | -3.80e-03 | 524.0 | 50% | 2e+06 | 1.57e+08 | 0.638 | 1.25 | 8 |
+| 0.625 | 0.01 | -1.72e-03 | -4.36e-03 | 525.1 | 55% | 2e+06 | 1.8e+08 | 0.556 | 1.12 | 14 |
+| 0.5 | 0.01 | -1.73e-03 | -4.96e-03 | 527.1 | 61% | 2e+06 | 1.61e+08 | 0.62 | 0.81 | 30 |
+| 0.35 | 0.01 | -1.61e-03 | -5.78e-03 | 529.0 | 71% | 2e+06 | 1.8e+08 | 0.556 | 0.63 | 126 |
+| 0.25 | 0.01 | -1.54e-03 | -5.28e-03 | 531.0 | 78% | 2e+06 | 1.6e+08 | 0.624 | 0.40 | 291 |
+
+At the case's floor l is 0.05-0.07 mm, 4 to 14 times below the spacing: the shear at the pin
+is a layer the particles do not resolve (the first layer slips by 59% of the rim speed at 1 mm,
+28% at 0.25 mm), and the residual grows as dx falls (-1.1e-3 to -4.0e-3). With the floor at
+1e-2 A, l is 0.56-0.66 mm, about the spacing, and the residual falls with dx (-2.02e-3 to
+-1.54e-3, flat between 0.625 and 0.5 mm; S itself grows there too, and R, of the opposite
+sign, grows faster), so the fine-run rule holds there. At 3e-3 A (l about 0.2 mm) it grows like
+the case's down to the finest run, dx / l = 1.2. So the residual falls only where the spacing is
+about l or below, which at the case's floor is 0.06 mm, for the default run and its fine run
+alike. Measured cost at the case's floor: 5, 138 and 443 s for 984, 7991 and 15684 particles
+(1, 0.35, 0.25 mm; 932-996 steps and 47-50 solves each, so the cost goes as the particle count
+to the power 1.7); at 0.06 mm (about 270000 particles) that is about 16 hours a run, and about
+23 GB by the memory of the 0.2 mm weld (5.5 GB for 73548 particles, bench/RESULTS.md) scaled
+as n log n, at the edge of this machine's 24 GiB; `stirsph verify` takes 5 minutes for all 34
+bounds now. Meeting the rule needs local refinement at the pin (a spacing near l there only)
+or a velocity-pressure pair whose stabilisation does no work; this scheme has neither. The
+floor is the case's material parameter, not a numerical one, so it stays.
 
 Why (sixth session, `schemes/quasi_static/pressure_work.rs`; the time series now carry the
 terms at each solve, and the metric's text above quotes them for this run): heat / beta - tool
@@ -150,7 +193,8 @@ power is exactly the pressure forces' part -(Pi + P_p) of the discrete balance (
 `pressure_work_is_the_whole_energy_residual`, to 1e-11), and that part is the pressure
 stabilisation's work S = sum V p (D v) plus an integration-by-parts defect R of the opposite
 sign: S = -1.71e-3, -1.86e-3, -2.34e-3, -2.67e-3, -3.93e-3, -4.74e-3 of the tool power at the
-six sizes above, R = +5.9e-4 to +1.2e-3. To 0.5 mm 86-91% of S comes from the particles that
+six sizes above (sixth session's runs, means over the solves; the table's S / P is the mean
+over the time-series rows), R = +5.9e-4 to +1.2e-3. To 0.5 mm 86-91% of S comes from the particles that
 see the pin. The case's law (the paper's eq 52, linear in T_melt - T, floored at 1e-3 A)
 reaches its floor there at dx <= 0.625 mm (T_max 505.7 C and 513.8 C at 0.35 and 0.25 mm, over
 T_melt = 502 C), and the weld's shear localises into a layer thinner than the particle spacing:
@@ -160,14 +204,13 @@ is rough at the particle scale (h^2 Lap p / p of 0.7, 0.35, 0.26 in that layer).
 by the stabilisation coefficient (0.5 mm: -2.67e-3, -2.67e-3, -2.55e-3 at eps = 0.25, 0.5, 1;
 more at eps = 0.05, where the odd-even modes come back). With the floor at 1e-2 A (`--set
 material.linear_temperature.mu_min_fraction=1e-2`, reached at every size) the residual does fall
-with dx, slowly: -0.00202, -0.00173, -0.00161 at 1, 0.5, 0.35 mm; the growth goes with the
-1000-fold contrast at the wall that the case's floor allows and only the finer runs reach. The
-floor is the case's material parameter, not a numerical one, so it stays. Tried without a residual that falls
+with dx (the table); the growth goes with the 1000-fold contrast at the wall that the case's
+floor allows and only the finer runs reach. Tried without a residual that falls
 with dx (numbers in `pressure_work.rs`): the stabilisation Laplacian corrected for its first
 moment at the wall, the divergence with the boundary ghost turned with the pin, twice the
 particle shifting, and the consistent (projection) stabilisation eps (h^2/mu) (Lap p - D G p)
-with D G p of the last pressure. Meeting the fine-run rule needs the shear layer at the pin
-resolved (or a pressure-velocity pair whose stabilisation does no work); not done.
+with D G p of the last pressure, and (seventh session) a symmetric pair coefficient in the
+stabilisation, which moves no net volume.
 
 At the first solve of the weld (uniform cold mu; fifth session, a throw-away test) it reads
 +1.2e-3, -3.9e-3, -1.4e-3 and +5.6e-4 at dx = 1.25, 0.625, 0.4 and 0.3 mm: it changes sign and
