@@ -8,7 +8,7 @@ Runs cases/verify/energy-balance.toml with ``solver.scheme = "quasi-static"`` (t
 (``material.linear_temperature.mu_min_fraction``; 1e-3 is the case's), then prints one markdown
 row per run: heat / (beta x tool work) - 1 over [1, 2] s (V8's metric, signed), the stabilisation's
 share of the tool power (``pressure_work.rs``), and the wall layer of the last frame
-(:mod:`stirsph.verify.wall_layer`): the first layer's speed over the rim speed, the wall
+(:mod:`stirsph.post.wall_layer`): the first layer's speed over the rim speed, the wall
 length l = U mu_floor / tau_w and dx / l. Existing run folders are reused (delete them to
 rerun). Asserts nothing; the numbers it printed are in docs/validation.md (V8-qs).
 """
@@ -25,7 +25,7 @@ from stirsph.case import load_case
 from stirsph.run import run_case
 from stirsph.verify.base import read_timeseries
 from stirsph.verify.cases_energy import EnergyBalanceQS, second_half_ratio
-from stirsph.verify.wall_layer import wall_layer
+from stirsph.post.wall_layer import wall_layer
 
 
 def row(run_dir: Path, case: dict) -> str:

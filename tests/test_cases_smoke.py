@@ -26,6 +26,14 @@ def test_case_runs_a_few_steps(case, tmp_path):
     assert summary["particles"] > 0
     for name in ("case.resolved.toml", "timeseries.csv"):
         assert (out / name).exists()
+    # A weld's summary carries the pin's wall layer (post/wall_layer.py); after a few steps the
+    # first layer still moves slower than the rim, in the pin's sense.
+    layer = summary.get("pin_wall_layer")
+    if '"fsw-plate"' in (out / "case.resolved.toml").read_text():
+        assert layer is not None and layer["wall_shear_Pa"] > 0.0, summary
+        assert 0.0 < layer["first_layer_speed"] < 1.0 and layer["l_wall_m"] > 0.0, layer
+    else:
+        assert layer is None
 
 
 def test_unstable_run_exits_3_with_a_diagnosis(tmp_path, capsys):

@@ -144,13 +144,13 @@ def test_v8_full_stress_heat_deficit_is_resolution():
 
 
 def test_v8_quasi_static_reports_the_pin_wall_layer(v8):
-    """The V8-qs report measures the pin's wall layer on its last frame (verify/wall_layer.py):
+    """The V8-qs report measures the pin's wall layer on its last frame (post/wall_layer.py):
     at dx = 1.25 mm the first particle layer turns slower than the rim (the shear layer is
     thinner than the spacing: 41% at 1 mm, docs/validation.md) but with the pin's sense, and the
     wall length with the law's floor is far below the spacing."""
     import tomllib
 
-    from stirsph.verify.wall_layer import wall_layer
+    from stirsph.post.wall_layer import wall_layer
 
     run_dir, metrics = v8
     case = tomllib.loads((run_dir / "case.resolved.toml").read_text())

@@ -1,10 +1,10 @@
-"""verify/wall_layer.py against a field whose layer is known exactly."""
+"""post/wall_layer.py against a field whose layer is known exactly."""
 import math
 
 import numpy as np
 import pytest
 
-from stirsph.verify.wall_layer import layer_from_fields
+from stirsph.post.wall_layer import layer_from_fields
 
 
 def ring_field(omega, frac, travel, R=2.5e-3, dx=5e-4, centre=(0.011, 0.01)):

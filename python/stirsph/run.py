@@ -12,6 +12,12 @@ A run folder holds:
   ``vtu/SET_NNNNNN.vtu``;
 - ``checkpoint.bin`` + ``checkpoint.json``: the last checkpoint, for ``stirsph resume``;
 - ``summary.json``: the core's summary, the version, the wall time, warnings and the status;
+  for a weld (``domain.kind = "fsw-plate"``) that ends, also ``pin_wall_layer``, the shear layer
+  at the pin at the end (:mod:`stirsph.post.wall_layer`): ``first_layer_speed`` (mean tangential
+  speed of the particles within dx of the pin over the rim speed), ``wall_shear_Pa`` (torque /
+  (2 pi R^2)), ``mu_first_layer_Pa_s``, ``T_first_layer_max_C``, ``l_wall_m`` (rim speed x
+  that mu / wall shear: where dx is well above it, the wall layer is thinner than the spacing),
+  ``dx_over_l_wall`` and ``l_floor_m`` (the same with the viscosity law's floor);
 - ``figures/``: ``mixing_t1.0s.png`` etc. at ``output.mixing_times``, ``temperature_end.png``
   and ``line_NAME.png`` at the end.
 
@@ -439,10 +445,31 @@ class Driver:
         self.flush()
         if self.case["output"]["figures"]:
             self.end_figures()
-        summary = self.summary("done")
+        extra = {}
+        layer = self.pin_wall_layer()
+        if layer is not None:
+            extra["pin_wall_layer"] = layer.as_json()
+            self.log.info(f"pin wall layer: {layer.text()}")
+        summary = self.summary("done", **extra)
         self.log.info(f"done at t = {self.sim.time:g} s: {self.sim.steps} steps, "
                       f"{summary['wall_time_s']:.1f} s wall time")
         return summary
+
+    def pin_wall_layer(self):
+        """The pin's wall layer at the end (:mod:`stirsph.post.wall_layer`) of a weld (domain
+        fsw-plate) whose last row has the torque; None otherwise."""
+        if self.case["domain"]["kind"] != "fsw-plate" or not self.rows:
+            return None
+        from .post.wall_layer import case_layer
+
+        torque = self.rows[-1].get("torque_N_m_per_m")
+        f = self.sim.fields("workpiece")
+        try:
+            return case_layer(self.case, np.asarray(f["x"]), np.asarray(f["v"]),
+                              np.asarray(f["mu"]), np.asarray(f["T_C"]),
+                              torque=sio.cell_float(str(torque)), t=float(self.sim.time))
+        except (KeyError, ValueError):
+            return None
 
     def _unstable(self, diagnosis: str) -> dict:
         """The state is the last good one: its row and frame are written, the last checkpoint

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 from .base import QUASI_STATIC, Curve, Metric, Panel, VerifyCase, read_timeseries
-from .wall_layer import wall_layer
+from ..post.wall_layer import wall_layer
 
 BOUND = 0.01
 
@@ -144,7 +144,7 @@ any spacing this suite can run (below; seventh session). `python studies/v8qs_wa
 --dx 1e-3 8e-4 6.25e-4 5e-4 3.5e-4 2.5e-4 --floor 1e-3 3e-3 1e-2` runs the case at six spacings
 and three floors of the viscosity law (`material.linear_temperature.mu_min_fraction`; 1e-3 is
 the case's) and measures the pin's wall layer on each run's last frame
-(`python/stirsph/verify/wall_layer.py`, the last part of the metric's text above): the first
+(`python/stirsph/post/wall_layer.py`, the last part of the metric's text above): the first
 particle layer's speed over the rim speed U = omega R, the wall stress tau_w = M / (2 pi R^2),
 and the length l = U mu_floor / tau_w over which the wall's velocity gradient at the law's
 floor takes up the rim speed (2 threads, 2026-12-14):

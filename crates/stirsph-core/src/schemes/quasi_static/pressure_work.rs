@@ -70,7 +70,7 @@
 //! 1 / 0.8 mm. None falls with dx (and each moves the 1 mm torque by 1%: 6818 and 6809 against
 //! 6891 N m/m); not kept.
 //!
-//! The layer, measured on each run's last frame (`python/stirsph/verify/wall_layer.py`, rerun by
+//! The layer, measured on each run's last frame (`python/stirsph/post/wall_layer.py`, rerun by
 //! `python studies/v8qs_wall_layer.py`; table in docs/validation.md, V8-qs): the wall stress
 //! tau_w = M / (2 pi R^2) is 1.4-1.9e8 Pa, so at the law's floor the velocity gradient at the wall
 //! takes the rim speed U within l = U mu_floor / tau_w = 0.05-0.07 mm, 3.8 to 14 times below the

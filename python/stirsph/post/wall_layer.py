@@ -27,11 +27,9 @@ import dataclasses
 import math
 from pathlib import Path
 
-import meshio
 import numpy as np
 
 from .. import io as sio
-from .base import read_timeseries
 
 
 @dataclasses.dataclass
@@ -51,6 +49,14 @@ class WallLayer:
     #: U mu_first / tau_w and U mu_floor / tau_w (nan without a floor).
     l_wall: float
     l_floor: float
+
+    def as_json(self) -> dict:
+        """The summary.json entry ``pin_wall_layer`` (SI; lengths in m)."""
+        return {"t_s": self.t, "first_layer_speed": self.first_layer_speed,
+                "wall_shear_Pa": self.wall_shear, "mu_first_layer_Pa_s": self.mu_first,
+                "T_first_layer_max_C": self.T_first_C, "l_wall_m": self.l_wall,
+                "dx_over_l_wall": self.dx / self.l_wall,
+                "l_floor_m": self.l_floor if math.isfinite(self.l_floor) else None}
 
     def text(self) -> str:
         floor = "" if not math.isfinite(self.l_floor) else (
@@ -89,22 +95,40 @@ def layer_from_fields(x: np.ndarray, v: np.ndarray, mu: np.ndarray, T_C: np.ndar
 def wall_layer(run_dir: Path, case: dict) -> WallLayer:
     """The pin's wall layer of the weld run in ``run_dir`` (its last workpiece frame and the last
     time-series row); ``case`` is the resolved case. The tool moves along +x from (x0, y0)."""
+    import meshio
+
     run_dir = Path(run_dir)
     frames = sio.read_pvd(run_dir / "workpiece.pvd")
     if not frames:
         raise FileNotFoundError(f"{run_dir}: no workpiece frame (workpiece.pvd)")
     t, rel = frames[-1]
     m = meshio.read(run_dir / rel)
-    tool = case["tool"]
-    ts = read_timeseries(run_dir)
-    i = int(np.argmin(np.abs(ts["t_s"] - t)))
+    header, rows = sio.read_csv(run_dir / "timeseries.csv")
+    col = {k: np.array([sio.cell_float(r[header.index(k)]) for r in rows]) for k in ("t_s", "torque_N_m_per_m")}
+    i = int(np.argmin(np.abs(col["t_s"] - t)))
+    return case_layer(case, m.points, m.point_data["v"], m.point_data["mu"], m.point_data["T_C"],
+                      torque=float(col["torque_N_m_per_m"][i]), t=t)
+
+
+def law_floor(case: dict) -> float | None:
+    """The viscosity law's floor (Pa s): mu_min_fraction x A of the linear-temperature law, mu_min
+    of the Sheppard-Wright law; None for the others."""
     mat = case["material"]
-    floor = None
-    if mat.get("viscosity_law") == "linear-temperature":
+    law = mat.get("viscosity_law")
+    if law == "linear-temperature":
         lt = mat["linear_temperature"]
-        floor = lt["mu_min_fraction"] * lt["A"]
+        return lt["mu_min_fraction"] * lt["A"]
+    if law == "sheppard-wright":
+        return mat["sheppard_wright"]["mu_min"]
+    return None
+
+
+def case_layer(case: dict, x, v, mu, T_C, *, torque: float, t: float) -> WallLayer:
+    """:func:`layer_from_fields` with the tool of the resolved ``case`` at time ``t`` (the pin
+    moves along +x from (x0, y0))."""
+    tool = case["tool"]
     return layer_from_fields(
-        m.points, m.point_data["v"], m.point_data["mu"], m.point_data["T_C"],
-        centre=(tool["x0"] + tool["travel_speed"] * t, tool["y0"]), radius=tool["radius"],
-        omega=tool["angular_velocity"], travel=np.array([tool["travel_speed"], 0.0]),
-        dx=case["particles"]["dx"], torque=float(ts["torque_N_m_per_m"][i]), t=t, mu_floor=floor)
+        x, v, mu, T_C, centre=(tool["x0"] + tool["travel_speed"] * t, tool["y0"]),
+        radius=tool["radius"], omega=tool["angular_velocity"],
+        travel=np.array([tool["travel_speed"], 0.0]), dx=case["particles"]["dx"], torque=torque,
+        t=t, mu_floor=law_floor(case))
