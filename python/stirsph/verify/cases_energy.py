@@ -139,15 +139,17 @@ solves the tool's loads follow the heating of the frozen field as the material s
 step right after a solve too (without that, -0.0038 at dx = 0.8 mm instead of -0.0018).
 
 **The fine-run rule is missed:** at dx = 0.8 mm the mismatch is 0.0013, below the 1% bound but
-above the default run's 0.0011 (0.0018 and 0.0016 before the pin change). It cannot be met at
-any spacing this suite can run (below; seventh session). `python studies/v8qs_wall_layer.py
---dx 1e-3 8e-4 6.25e-4 5e-4 3.5e-4 2.5e-4 --floor 1e-3 3e-3 1e-2` runs the case at six spacings
-and three floors of the viscosity law (`material.linear_temperature.mu_min_fraction`; 1e-3 is
-the case's) and measures the pin's wall layer on each run's last frame
-(`python/stirsph/post/wall_layer.py`, the last part of the metric's text above): the first
-particle layer's speed over the rim speed U = omega R, the wall stress tau_w = M / (2 pi R^2),
-and the length l = U mu_floor / tau_w over which the wall's velocity gradient at the law's
-floor takes up the rim speed (2 threads, 2026-12-14):
+above the default run's 0.0011 (0.0018 and 0.0016 before the pin change). **What makes it grow
+is the solve interval, not the shear layer at the pin** (seventh session, 2026-12-14, 2 threads;
+`python studies/v8qs_wall_layer.py --dx 1e-3 8e-4 6.25e-4 5e-4 3.5e-4 2.5e-4 --floor 1e-3 3e-3
+1e-2`, and `--refresh 1` with the four largest spacings and the case's floor). The study runs
+the case at each spacing and floor of the viscosity law (`material.linear_temperature.
+mu_min_fraction`; 1e-3 is the case's) and measures the pin's wall layer on each run's last frame
+(`python/stirsph/post/wall_layer.py`, also the last part of the metric's text above and
+`pin_wall_layer` in every weld's summary.json): the first particle layer's speed over the rim
+speed U = omega R, the wall stress tau_w = M / (2 pi R^2), and the length l = U mu_floor / tau_w
+over which the wall's velocity gradient at the law's floor takes up the rim speed. With the
+scheme's defaults (a velocity solve every 20 steps):
 
 | dx (mm) | floor / A | heat / (beta work) - 1 | S / P | T_max (C) | first layer | mu first layer (Pa s) | tau_w (Pa) | l (mm) | dx / l | wall (s) |
 |---|---|---|---|---|---|---|---|---|---|---|
@@ -170,22 +172,43 @@ floor takes up the rim speed (2 threads, 2026-12-14):
 | 0.35 | 0.01 | -1.61e-03 | -5.78e-03 | 529.0 | 71% | 2e+06 | 1.8e+08 | 0.556 | 0.63 | 126 |
 | 0.25 | 0.01 | -1.54e-03 | -5.28e-03 | 531.0 | 78% | 2e+06 | 1.6e+08 | 0.624 | 0.40 | 291 |
 
-At the case's floor l is 0.05-0.07 mm, 4 to 14 times below the spacing: the shear at the pin
-is a layer the particles do not resolve (the first layer slips by 59% of the rim speed at 1 mm,
-28% at 0.25 mm), and the residual grows as dx falls (-1.1e-3 to -4.0e-3). With the floor at
-1e-2 A, l is 0.56-0.66 mm, about the spacing, and the residual falls with dx (-2.02e-3 to
--1.54e-3, flat between 0.625 and 0.5 mm; S itself grows there too, and R, of the opposite
-sign, grows faster), so the fine-run rule holds there. At 3e-3 A (l about 0.2 mm) it grows like
-the case's down to the finest run, dx / l = 1.2. So the residual falls only where the spacing is
-about l or below, which at the case's floor is 0.06 mm, for the default run and its fine run
-alike. Measured cost at the case's floor: 5, 138 and 443 s for 984, 7991 and 15684 particles
-(1, 0.35, 0.25 mm; 932-996 steps and 47-50 solves each, so the cost goes as the particle count
-to the power 1.7); at 0.06 mm (about 270000 particles) that is about 16 hours a run, and about
-23 GB by the memory of the 0.2 mm weld (5.5 GB for 73548 particles, bench/RESULTS.md) scaled
-as n log n, at the edge of this machine's 24 GiB; `stirsph verify` takes 5 minutes for all 34
-bounds now. Meeting the rule needs local refinement at the pin (a spacing near l there only)
-or a velocity-pressure pair whose stabilisation does no work; this scheme has neither. The
-floor is the case's material parameter, not a numerical one, so it stays.
+At the case's floor l is 0.05-0.07 mm, 4 to 14 times below the spacing: the shear at the pin is
+a layer the particles do not resolve (the first layer slips by 59% of the rim speed at 1 mm, 28%
+at 0.25 mm), and the residual grows as dx falls (-1.1e-3 to -4.0e-3). With the floor at 1e-2 A
+(l 0.56-0.66 mm, about the spacing) it falls (-2.02e-3 to -1.54e-3, flat between 0.625 and
+0.5 mm; S grows there too and R, of the opposite sign, faster); at 3e-3 A (l about 0.2 mm) it
+grows down to dx / l = 1.2. That pointed at the layer, but with a velocity solve at every step
+(`--set solver.quasi_static.refresh_every=1`) and the layer just as unresolved, the residual
+falls with dx:
+
+| dx (mm) | floor / A | heat / (beta work) - 1 | S / P | T_max (C) | first layer | mu first layer (Pa s) | tau_w (Pa) | l_floor (mm) | dx / l_floor | solves | wall (s) |
+|---|---|---|---|---|---|---|---|---|---|---|---|
+| 1 | 0.001 | -2.23e-03 | -2.32e-03 | 501.2 | 39% | 3.3e+05 | 1.47e+08 | 0.068 | 14.70 | 937 | 74 |
+| 0.8 | 0.001 | -2.00e-03 | -2.54e-03 | 501.1 | 42% | 4.05e+05 | 1.5e+08 | 0.0667 | 11.99 | 943 | 120 |
+| 0.625 | 0.001 | -1.85e-03 | -2.39e-03 | 501.1 | 47% | 3.96e+05 | 1.51e+08 | 0.0664 | 9.42 | 944 | 217 |
+| 0.5 | 0.001 | -1.48e-03 | -2.30e-03 | 501.3 | 50% | 3.3e+05 | 1.5e+08 | 0.0667 | 7.49 | 946 | 450 |
+
+With a solve at every step the residual is the pressure forces' work at the solves alone
+(-2.25e-3 of the tool power at 1 mm against the ratio's -2.23e-3). With the default the work at
+the solves is -1.38e-3 and -1.52e-3 at 1 and 0.8 mm, and the steps between solves add +2.4e-4
+and +2.1e-4. Other intervals, ratio - 1 at 1 and 0.8 mm (`--set
+solver.quasi_static.refresh_every=N`): every 2 steps -2.44e-3, -2.04e-3 (falls; 30 and 52 s),
+every 5 -1.92e-3, -2.36e-3, every 10 -1.70e-3, -1.87e-3, every 20 -1.14e-3, -1.31e-3 (grow): the
+rule holds with a solve every step or every other step, not from 5 steps on.
+The scheme's step is bound here by the pin's rotation (advection_angle_max / |omega| = 2.5 ms at
+every spacing: 932-996 steps for 2 s), so 20 steps is 0.05 s and 1 rad of pin rotation at every
+dx: the particles next to the pin move about 1 mm through the frozen field between solves, one
+spacing at 1 mm and four at 0.25 mm. The interval does not shrink with dx, and the particle
+arrangement the next solve starts from is the more disordered the finer the spacing. Meeting
+the fine-run rule with the scheme's defaults needs a solve interval that shrinks with dx (a
+re-solve once the particles have moved a fraction of h through the frozen field, say): a solve at
+every step costs 15 times the default at 1 mm (74 s against 5 s) and 14 times at 0.5 mm, every
+other step 6 times at 1 mm; an interval bound to a tenth of h of motion through the frozen field
+would mean a solve at about every step of the default weld (its first layer turns at 57% of the
+0.05 m/s rim speed, 0.07 mm in a 2.5-ms step, against h / 10 = 0.065 mm at dx = 0.5 mm), 20 times
+its 189 solves, against the speed that #4 asks for. Not done this session: the default stays 20 steps, which keeps the weld's
+probe temperatures within 4.5 K of a solve every 2 steps (docs/model.md). The floor is the
+case's material parameter, not a numerical one, so it stays too.
 
 Why (sixth session, `schemes/quasi_static/pressure_work.rs`; the time series now carry the
 terms at each solve, and the metric's text above quotes them for this run): heat / beta - tool
@@ -204,8 +227,9 @@ is rough at the particle scale (h^2 Lap p / p of 0.7, 0.35, 0.26 in that layer).
 by the stabilisation coefficient (0.5 mm: -2.67e-3, -2.67e-3, -2.55e-3 at eps = 0.25, 0.5, 1;
 more at eps = 0.05, where the odd-even modes come back). With the floor at 1e-2 A (`--set
 material.linear_temperature.mu_min_fraction=1e-2`, reached at every size) the residual does fall
-with dx (the table); the growth goes with the 1000-fold contrast at the wall that the case's
-floor allows and only the finer runs reach. Tried without a residual that falls
+with dx (the first table); at the case's floor it falls as well once the velocity is solved at
+every step (the second table), so the floor alone does not make it grow. Tried without a
+residual that falls
 with dx (numbers in `pressure_work.rs`): the stabilisation Laplacian corrected for its first
 moment at the wall, the divergence with the boundary ghost turned with the pin, twice the
 particle shifting, and the consistent (projection) stabilisation eps (h^2/mu) (Lap p - D G p)

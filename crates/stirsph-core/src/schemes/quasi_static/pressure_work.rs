@@ -71,11 +71,18 @@
 //! 6891 N m/m); not kept.
 //!
 //! The layer, measured on each run's last frame (`python/stirsph/post/wall_layer.py`, rerun by
-//! `python studies/v8qs_wall_layer.py`; table in docs/validation.md, V8-qs): the wall stress
+//! `python studies/v8qs_wall_layer.py`; tables in docs/validation.md, V8-qs): the wall stress
 //! tau_w = M / (2 pi R^2) is 1.4-1.9e8 Pa, so at the law's floor the velocity gradient at the wall
 //! takes the rim speed U within l = U mu_floor / tau_w = 0.05-0.07 mm, 3.8 to 14 times below the
-//! spacings run (0.25-1 mm); with the floor at 1e-2 A, l = 0.56-0.66 mm, near the spacing, and
-//! there the residual falls with dx.
+//! spacings run. It is not what makes the residual grow: with a velocity solve at every step
+//! (`solver.quasi_static.refresh_every = 1`) and the layer as unresolved, the residual falls with
+//! dx, -2.23e-3, -2.00e-3, -1.85e-3, -1.48e-3 at 1 / 0.8 / 0.625 / 0.5 mm, and is the work at the
+//! solves alone. With the default 20 steps between solves (0.05 s and 1 rad of pin rotation at
+//! every dx: the step is bound by advection_angle_max / |omega|) the particles next to the pin move
+//! about 1 mm through the frozen field between solves, one spacing at 1 mm, four at 0.25 mm, and
+//! the work at the solves grows as dx falls. At 1 / 0.8 mm: every 2 steps -2.44e-3, -2.04e-3
+//! (falls), every 5 -1.92e-3, -2.36e-3, every 10 -1.70e-3, -1.87e-3, every 20 -1.14e-3, -1.31e-3
+//! (grow).
 use rayon::prelude::*;
 
 use super::geometry::{ParticleOps, Side};
