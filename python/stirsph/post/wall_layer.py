@@ -1,24 +1,24 @@
-"""The shear layer at the pin of a weld, from a run's last frame: is it resolved by the spacing?
+"""The shear layer at the pin of a weld, from its last state: is it resolved by the spacing?
 
-V8-qs (``energy-balance-qs``) misses the fine-run rule because the residual of its energy balance
-is the pressure stabilisation's work next to the pin, where the thermally softened material
-shears in a layer thinner than the particle spacing (``schemes/quasi_static/pressure_work.rs``).
-This module measures that layer on the run itself, so the report says at what spacing the
-residual can be expected to fall.
+A weld's shear concentrates next to the pin, where the material is hottest and softest; where
+that layer is thinner than the particle spacing, the particles next to the pin turn well below
+the rim speed (an apparent slip). Every weld's summary.json carries these figures
+(``pin_wall_layer``, :mod:`stirsph.run`), and the V8-qs report quotes them (its fine-run study,
+docs/validation.md: the layer is unresolved at every spacing run, yet it is not what makes that
+case's energy residual grow with dx).
 
-With M the torque per unit thickness on a pin of radius R (timeseries.csv, last row), the mean
+With M the torque per unit thickness on a pin of radius R (the time series' last row), the mean
 shear stress on the pin is tau_w = |M| / (2 pi R^2) (2D: the moment of a uniform traction on a
 circle). A layer of viscosity mu next to the pin shears at tau_w / mu, so the length over which
 that gradient changes the velocity by the rim speed U = |omega| R is
 
-    l_w = U mu / tau_w.
+    l = U mu / tau_w.
 
 With mu the smallest viscosity among the particles within dx of the pin this is the run's own
-wall length; with mu the viscosity law's floor (``material.linear_temperature.mu_min_fraction``
-x A) it is the length of the layer that the finer runs approach as the wall reaches T_melt. The
-gradient at the wall is resolved only where dx is well below l_w; the first particle layer's
-mean tangential velocity, as a fraction of U, says how much of the rim speed is lost between the
-tool particles and the first workpiece layer (1 for a resolved no-slip wall).
+wall length l_wall; with mu the viscosity law's floor (reached at the wall once it gets to
+T_melt) it is l_floor. The gradient at the wall is resolved only where dx is well below l; the
+first particle layer's mean tangential speed, as a fraction of U, says how much of the rim speed
+is lost between the tool particles and the first workpiece layer (1 for a resolved no-slip wall).
 """
 
 from __future__ import annotations
@@ -55,7 +55,7 @@ class WallLayer:
         return {"t_s": self.t, "first_layer_speed": self.first_layer_speed,
                 "wall_shear_Pa": self.wall_shear, "mu_first_layer_Pa_s": self.mu_first,
                 "T_first_layer_max_C": self.T_first_C, "l_wall_m": self.l_wall,
-                "dx_over_l_wall": self.dx / self.l_wall,
+                "dx_over_l_wall": self.dx / self.l_wall if self.l_wall > 0 else math.inf,
                 "l_floor_m": self.l_floor if math.isfinite(self.l_floor) else None}
 
     def text(self) -> str:
