@@ -194,7 +194,9 @@ the solves is -1.38e-3 and -1.52e-3 at 1 and 0.8 mm, and the steps between solve
 and +2.1e-4. Other intervals, ratio - 1 at 1 and 0.8 mm (`--set
 solver.quasi_static.refresh_every=N`): every 2 steps -2.44e-3, -2.04e-3 (falls; 30 and 52 s),
 every 5 -1.92e-3, -2.36e-3, every 10 -1.70e-3, -1.87e-3, every 20 -1.14e-3, -1.31e-3 (grow): the
-rule holds with a solve every step or every other step, not from 5 steps on.
+rule holds with a solve every step or every other step, not from 5 steps on. Twice the particle
+shifting (`--set solver.quasi_static.shifting=2`, every 20 steps) gives -1.32e-3, -1.20e-3,
+-0.97e-3, -1.29e-3, -2.37e-3 at 1, 0.8, 0.625, 0.5, 0.35 mm: it falls to 0.625 mm, then grows.
 The scheme's step is bound here by the pin's rotation (advection_angle_max / |omega| = 2.5 ms at
 every spacing: 932-996 steps for 2 s), so 20 steps is 0.05 s and 1 rad of pin rotation at every
 dx: the particles next to the pin move about 1 mm through the frozen field between solves, one
