@@ -197,6 +197,9 @@ every 5 -1.92e-3, -2.36e-3, every 10 -1.70e-3, -1.87e-3, every 20 -1.14e-3, -1.3
 rule holds with a solve every step or every other step, not from 5 steps on. Twice the particle
 shifting (`--set solver.quasi_static.shifting=2`, every 20 steps) gives -1.32e-3, -1.20e-3,
 -0.97e-3, -1.29e-3, -2.37e-3 at 1, 0.8, 0.625, 0.5, 0.35 mm: it falls to 0.625 mm, then grows.
+Refining the step with dx (`solver.quasi_static.advection_angle_max` 0.05 x dx / 1 mm, so that
+the 20-step interval shrinks as dx does) gives -1.65e-3 at 0.8 mm and -1.18e-3 at 0.5 mm, against
+-1.14e-3 at 1 mm: not monotone either.
 The scheme's step is bound here by the pin's rotation (advection_angle_max / |omega| = 2.5 ms at
 every spacing: 932-996 steps for 2 s), so 20 steps is 0.05 s and 1 rad of pin rotation at every
 dx: the particles next to the pin move about 1 mm through the frozen field between solves, one

@@ -83,7 +83,8 @@
 //! the work at the solves grows as dx falls. At 1 / 0.8 mm: every 2 steps -2.44e-3, -2.04e-3
 //! (falls), every 5 -1.92e-3, -2.36e-3, every 10 -1.70e-3, -1.87e-3, every 20 -1.14e-3, -1.31e-3
 //! (grow). Twice the shifting, every 20 steps: -1.32e-3, -1.20e-3, -0.97e-3, -1.29e-3, -2.37e-3 at
-//! 1 / 0.8 / 0.625 / 0.5 / 0.35 mm (falls, then grows).
+//! 1 / 0.8 / 0.625 / 0.5 / 0.35 mm (falls, then grows). The step refined with dx
+//! (advection_angle_max 0.04 at 0.8 mm, 0.025 at 0.5 mm): -1.65e-3, -1.18e-3 (not monotone).
 use rayon::prelude::*;
 
 use super::geometry::{ParticleOps, Side};
