@@ -203,16 +203,19 @@ the 20-step interval shrinks as dx does) gives -1.65e-3 at 0.8 mm and -1.18e-3 a
 The scheme's step is bound here by the pin's rotation (advection_angle_max / |omega| = 2.5 ms at
 every spacing: 932-996 steps for 2 s), so 20 steps is 0.05 s and 1 rad of pin rotation at every
 dx: the particles next to the pin move about 1 mm through the frozen field between solves, one
-spacing at 1 mm and four at 0.25 mm. The interval does not shrink with dx, and the particle
-arrangement the next solve starts from is the more disordered the finer the spacing. Meeting
+spacing at 1 mm and four at 0.25 mm. Shrinking that interval with dx through the step alone
+(above) does not make the residual monotone, so its length in time is not all that matters: the
+residual falls cleanly only with a solve every step or every other step. Why the frozen-field
+steps make the work at the solves grow with dx (the particle arrangement the solves start from
+is the likeliest candidate) was not measured. Meeting
 the fine-run rule with the scheme's defaults needs a solve interval that shrinks with dx (a
 re-solve once the particles have moved a fraction of h through the frozen field, say): a solve at
 every step costs 15 times the default at 1 mm (74 s against 5 s) and 14 times at 0.5 mm, every
 other step 6 times at 1 mm; an interval bound to a tenth of h of motion through the frozen field
 would mean a solve at about every step of the default weld (its first layer turns at 57% of the
 0.05 m/s rim speed, 0.07 mm in a 2.5-ms step, against h / 10 = 0.065 mm at dx = 0.5 mm), 20 times
-its 189 solves, against the speed that #4 asks for. Not done this session: the default stays 20 steps, which keeps the weld's
-probe temperatures within 4.5 K of a solve every 2 steps (docs/model.md). The floor is the
+its 189 solves, against the speed that #4 asks for. Not done this session: the default stays
+20 steps, which keeps the weld's probe temperatures within 4.5 K of a solve every 2 steps (docs/model.md). The floor is the
 case's material parameter, not a numerical one, so it stays too.
 
 Why (sixth session, `schemes/quasi_static/pressure_work.rs`; the time series now carry the
