@@ -206,8 +206,11 @@ dx: the particles next to the pin move about 1 mm through the frozen field betwe
 spacing at 1 mm and four at 0.25 mm. Shrinking that interval with dx through the step alone
 (above) does not make the residual monotone, so its length in time is not all that matters: the
 residual falls cleanly only with a solve every step or every other step. Why the frozen-field
-steps make the work at the solves grow with dx (the particle arrangement the solves start from
-is the likeliest candidate) was not measured. Meeting
+steps make the work at the solves grow with dx was not found. The arrangement at 2 s barely
+differs: within 3 dx of the pin the nearest-neighbour distance has a median of 0.59 dx at 1 mm
+with both intervals (0.60 and 0.66 dx at 0.5 mm, the default's first layer down to 0.25 dx
+against 0.42 dx with a solve every step), and the neighbour count within 1.5 dx is 5.4-5.8 with
+both (6.0-6.5 farther out; 8 on the lattice). Meeting
 the fine-run rule with the scheme's defaults needs a solve interval that shrinks with dx (a
 re-solve once the particles have moved a fraction of h through the frozen field, say): a solve at
 every step costs 15 times the default at 1 mm (74 s against 5 s) and 14 times at 0.5 mm, every
