@@ -142,7 +142,7 @@ step right after a solve too (without that, -0.0038 at dx = 0.8 mm instead of -0
 above the default run's 0.0011 (0.0018 and 0.0016 before the pin change). **What makes it grow
 is the solve interval, not the shear layer at the pin** (seventh session, 2026-12-14, 2 threads;
 `python studies/v8qs_wall_layer.py --dx 1e-3 8e-4 6.25e-4 5e-4 3.5e-4 2.5e-4 --floor 1e-3 3e-3
-1e-2`, and `--refresh 1` with the four largest spacings and the case's floor). The study runs
+1e-2`, and `--refresh 1` with the five largest spacings and the case's floor). The study runs
 the case at each spacing and floor of the viscosity law (`material.linear_temperature.
 mu_min_fraction`; 1e-3 is the case's) and measures the pin's wall layer on each run's last frame
 (`python/stirsph/post/wall_layer.py`, also the last part of the metric's text above and
@@ -187,8 +187,10 @@ falls with dx:
 | 0.8 | 0.001 | -2.00e-03 | -2.54e-03 | 501.1 | 42% | 4.05e+05 | 1.5e+08 | 0.0667 | 11.99 | 943 | 120 |
 | 0.625 | 0.001 | -1.85e-03 | -2.39e-03 | 501.1 | 47% | 3.96e+05 | 1.51e+08 | 0.0664 | 9.42 | 944 | 217 |
 | 0.5 | 0.001 | -1.48e-03 | -2.30e-03 | 501.3 | 50% | 3.3e+05 | 1.5e+08 | 0.0667 | 7.49 | 946 | 450 |
+| 0.35 | 0.001 | -1.08e-03 | -2.37e-03 | 501.3 | 56% | 2.78e+05 | 1.5e+08 | 0.0665 | 5.26 | 950 | 2197 |
 
-With a solve at every step the residual is the pressure forces' work at the solves alone
+With a solve at every step T_max also stays below T_melt at 0.35 mm (501.3 C, against 507.3 C with
+the default). With a solve at every step the residual is the pressure forces' work at the solves alone
 (-2.25e-3 of the tool power at 1 mm against the ratio's -2.23e-3). With the default the work at
 the solves is -1.38e-3 and -1.52e-3 at 1 and 0.8 mm, and the steps between solves add +2.4e-4
 and +2.1e-4. Other intervals, ratio - 1 at 1 and 0.8 mm (`--set
@@ -213,7 +215,7 @@ against 0.42 dx with a solve every step), and the neighbour count within 1.5 dx 
 both (6.0-6.5 farther out; 8 on the lattice). Meeting
 the fine-run rule with the scheme's defaults needs a solve interval that shrinks with dx (a
 re-solve once the particles have moved a fraction of h through the frozen field, say): a solve at
-every step costs 15 times the default at 1 mm (74 s against 5 s) and 14 times at 0.5 mm, every
+every step costs 15 times the default at 1 mm (74 s against 5 s), 14 times at 0.5 mm and 16 times at 0.35 mm (2197 s against 138 s), every
 other step 6 times at 1 mm; an interval bound to a tenth of h of motion through the frozen field
 would mean a solve at about every step of the default weld (its first layer turns at 57% of the
 0.05 m/s rim speed, 0.07 mm in a 2.5-ms step, against h / 10 = 0.065 mm at dx = 0.5 mm), 20 times

@@ -76,7 +76,7 @@
 //! takes the rim speed U within l = U mu_floor / tau_w = 0.05-0.07 mm, 3.8 to 14 times below the
 //! spacings run. It is not what makes the residual grow: with a velocity solve at every step
 //! (`solver.quasi_static.refresh_every = 1`) and the layer as unresolved, the residual falls with
-//! dx, -2.23e-3, -2.00e-3, -1.85e-3, -1.48e-3 at 1 / 0.8 / 0.625 / 0.5 mm, and is the work at the
+//! dx, -2.23e-3, -2.00e-3, -1.85e-3, -1.48e-3, -1.08e-3 at 1 / 0.8 / 0.625 / 0.5 / 0.35 mm, and is the work at the
 //! solves alone. With the default 20 steps between solves (0.05 s and 1 rad of pin rotation at
 //! every dx: the step is bound by advection_angle_max / |omega|) the particles next to the pin move
 //! about 1 mm through the frozen field between solves, one spacing at 1 mm, four at 0.25 mm, and
