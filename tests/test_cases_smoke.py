@@ -1,6 +1,7 @@
 """Smoke: every case file in cases/ (and cases/verify/) resolves, builds its particle sets and
 runs a few steps through the CLI with the real core, writing a run folder with a summary."""
 import json
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -29,7 +30,7 @@ def test_case_runs_a_few_steps(case, tmp_path):
     # A weld's summary carries the pin's wall layer (post/wall_layer.py); after a few steps the
     # first layer still moves slower than the rim, in the pin's sense.
     layer = summary.get("pin_wall_layer")
-    if '"fsw-plate"' in (out / "case.resolved.toml").read_text():
+    if tomllib.loads((out / "case.resolved.toml").read_text())["domain"]["kind"] == "fsw-plate":
         assert layer is not None and layer["wall_shear_Pa"] > 0.0, summary
         assert 0.0 < layer["first_layer_speed"] < 1.0 and layer["l_wall_m"] > 0.0, layer
     else:
