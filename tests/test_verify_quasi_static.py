@@ -82,8 +82,8 @@ def v8(tmp_path_factory):
 
 def test_v8_quasi_static_ledger_closes(v8):
     """V8 at dx = 1.25 mm for 0.6 s: the ledger's mismatch under 1% of the heat generated (the
-    suite's bound; measured 1.2e-3, the temperature correction of particle shifting), and no
-    kinetic energy (the scheme has no inertia)."""
+    suite's bound; measured 0 to rounding: particle shifting takes back the heat of its
+    temperature correction), and no kinetic energy (the scheme has no inertia)."""
     from stirsph.verify.base import read_timeseries
 
     run_dir, metrics = v8
@@ -104,8 +104,8 @@ def test_v8_quasi_static_heat_within_one_percent(v8):
     """The suite's bound: heat over the second half within 1% of beta x tool work. With the
     central operator (the scheme's default) the heating is the operator's own pair dissipation,
     so the balance holds up to the work of the pressure forces and the heat equation's
-    sub-stepping (measured 0.0012 at this size, 0.0014 at the default dx = 1 mm; the
-    full-stress operator's beta 2 mu D:D gave 0.606 x and 0.657 x)."""
+    sub-stepping (measured 0.0019 at this size and at the default dx = 1 mm, eighth session;
+    the full-stress operator's beta 2 mu D:D gave 0.606 x and 0.657 x)."""
     _, metrics = v8
     m = metrics["heat_vs_beta_work"]
     assert m.bound == 0.01

@@ -124,130 +124,72 @@ class EnergyBalanceQS(EnergyBalance):
     title = "Energy balance, quasi-static scheme"
     overrides = QUASI_STATIC
     notes = """Settings: V8's case file unchanged (dx = 1 mm, Gaussian kernel, timesli-2012-al, 2 s) with
-`solver.scheme = "quasi-static"` and its defaults (the central operator); the file's inertia
-scaling, equation of state and viscous form are explicit-scheme keys and do not apply. The
-scheme has no inertia, so the ledger's kinetic energy is zero and the second check is the raw
-heat / (beta x tool work) over [1, 2] s.
+`solver.scheme = "quasi-static"` and its defaults (the central operator, a velocity solve every
+20 steps); the file's inertia scaling, equation of state and viscous form are explicit-scheme
+keys and do not apply. The scheme has no inertia, so the ledger's kinetic energy is zero and the
+second check is the raw heat / (beta x tool work) over [1, 2] s.
 
-The heat check passes: heat / (beta x tool work) - 1 = -0.0011 (-0.0016 before the sampled field
-was made tangent to the pin, fifth session). The central operator's heating is
-its own pair dissipation (docs/model.md), so the balance is an identity of its viscous part
-(V4: -2.8e-6); what is left is the work of the pressure forces, whose corrected gradient and
-divergence are not exact adjoints and whose tool pair forces carry the pressure gauge (first
-solve: -5.4e-4 at dx = 1.25 mm, 3.9e-3 at 0.625 mm, tests/test_verify_quasi_static.py). Between
-solves the tool's loads follow the heating of the frozen field as the material softens, on the
-step right after a solve too (without that, -0.0038 at dx = 0.8 mm instead of -0.0018).
+Both checks pass, and the fine run does better: heat / (beta x tool work) - 1 falls with dx, at
+about first order (eighth session, 2026-12-14, 2 threads, other runs sharing the cores; `python
+studies/v8qs_wall_layer.py --floor 1e-3`, which runs `stirsph run cases/verify/energy-balance.toml
+--set solver.scheme="quasi-static" --set particles.dx=DX` and measures the pin's wall layer on
+the last frame):
 
-**The fine-run rule is missed:** at dx = 0.8 mm the mismatch is 0.0013, below the 1% bound but
-above the default run's 0.0011 (0.0018 and 0.0016 before the pin change). **What makes it grow
-is the solve interval, not the shear layer at the pin** (seventh session, 2026-12-14, 2 threads;
-`python studies/v8qs_wall_layer.py --dx 1e-3 8e-4 6.25e-4 5e-4 3.5e-4 2.5e-4 --floor 1e-3 3e-3
-1e-2`, and `--refresh 1` with the five largest spacings and the case's floor). The study runs
-the case at each spacing and floor of the viscosity law (`material.linear_temperature.
-mu_min_fraction`; 1e-3 is the case's) and measures the pin's wall layer on each run's last frame
-(`python/stirsph/post/wall_layer.py`, also the last part of the metric's text above and
-`pin_wall_layer` in every weld's summary.json): the first particle layer's speed over the rim
-speed U = omega R, the wall stress tau_w = M / (2 pi R^2), and the length l = U mu_floor / tau_w
-over which the wall's velocity gradient at the law's floor takes up the rim speed. With the
-scheme's defaults (a velocity solve every 20 steps):
+| dx (mm) | heat / (beta work) - 1 | batch SE | S / P | T_max (C) | first layer | l_floor (mm) | dx / l_floor | solves | wall (s) |
+|---|---|---|---|---|---|---|---|---|---|
+| 1 | -1.92e-03 | 2.3e-04 | -2.08e-03 | 501.1 | 42% | 0.0716 | 14.0 | 47 | 7 |
+| 0.8 | -1.57e-03 | 1.8e-04 | -2.19e-03 | 501.1 | 45% | 0.0682 | 11.7 | 47 | 10 |
+| 0.625 | -1.48e-03 | 1.9e-04 | -2.24e-03 | 501.2 | 51% | 0.0690 | 9.1 | 48 | 22 |
+| 0.5 | -1.04e-03 | 7.6e-05 | -2.13e-03 | 501.3 | 54% | 0.0692 | 7.2 | 48 | 39 |
+| 0.35 | -7.32e-04 | 7.8e-05 | -2.30e-03 | 501.3 | 62% | 0.0716 | 4.9 | 48 | 107 |
+| 0.25 | -4.77e-04 | 5.0e-05 | -1.82e-03 | 501.4 | 68% | 0.0664 | 3.8 | 48 | 342 |
 
-| dx (mm) | floor / A | heat / (beta work) - 1 | S / P | T_max (C) | first layer | mu first layer (Pa s) | tau_w (Pa) | l (mm) | dx / l | wall (s) |
-|---|---|---|---|---|---|---|---|---|---|---|
-| 1 | 0.001 | -1.14e-03 | -2.09e-03 | 501.3 | 41% | 3.26e+05 | 1.44e+08 | 0.0692 | 14.45 | 5 |
-| 0.8 | 0.001 | -1.31e-03 | -2.21e-03 | 501.3 | 44% | 5.53e+05 | 1.46e+08 | 0.0684 | 11.69 | 9 |
-| 0.625 | 0.001 | -1.60e-03 | -2.91e-03 | 501.5 | 51% | 3.29e+05 | 1.87e+08 | 0.0536 | 11.67 | 16 |
-| 0.5 | 0.001 | -1.47e-03 | -3.38e-03 | 501.6 | 55% | 3.89e+05 | 1.49e+08 | 0.0671 | 7.45 | 32 |
-| 0.35 | 0.001 | -2.79e-03 | -5.74e-03 | 507.3 | 65% | 2e+05 | 1.73e+08 | 0.0578 | 6.06 | 138 |
-| 0.25 | 0.001 | -4.00e-03 | -7.42e-03 | 514.3 | 72% | 2e+05 | 1.5e+08 | 0.0665 | 3.76 | 443 |
-| 1 | 0.003 | -1.14e-03 | -2.08e-03 | 503.4 | 41% | 6e+05 | 1.45e+08 | 0.208 | 4.82 | 7 |
-| 0.8 | 0.003 | -1.30e-03 | -2.21e-03 | 503.2 | 44% | 6e+05 | 1.46e+08 | 0.206 | 3.88 | 10 |
-| 0.625 | 0.003 | -1.61e-03 | -2.87e-03 | 505.9 | 50% | 6e+05 | 1.85e+08 | 0.162 | 3.86 | 18 |
-| 0.5 | 0.003 | -1.52e-03 | -3.38e-03 | 507.1 | 54% | 6e+05 | 1.48e+08 | 0.203 | 2.46 | 34 |
-| 0.35 | 0.003 | -2.64e-03 | -5.18e-03 | 513.3 | 64% | 6e+05 | 1.56e+08 | 0.193 | 1.82 | 124 |
-| 0.25 | 0.003 | -3.19e-03 | -5.89e-03 | 521.8 | 72% | 6e+05 | 1.48e+08 | 0.202 | 1.23 | 352 |
-| 1 | 0.01 | -2.02e-03 | -3.70e-03 | 524.0 | 45% | 2e+06 | 1.52e+08 | 0.656 | 1.52 | 5 |
-| 0.8 | 0.01 | -1.82e-03 | -3.80e-03 | 524.0 | 50% | 2e+06 | 1.57e+08 | 0.638 | 1.25 | 8 |
-| 0.625 | 0.01 | -1.72e-03 | -4.36e-03 | 525.1 | 55% | 2e+06 | 1.8e+08 | 0.556 | 1.12 | 14 |
-| 0.5 | 0.01 | -1.73e-03 | -4.96e-03 | 527.1 | 61% | 2e+06 | 1.61e+08 | 0.62 | 0.81 | 30 |
-| 0.35 | 0.01 | -1.61e-03 | -5.78e-03 | 529.0 | 71% | 2e+06 | 1.8e+08 | 0.556 | 0.63 | 126 |
-| 0.25 | 0.01 | -1.54e-03 | -5.28e-03 | 531.0 | 78% | 2e+06 | 1.6e+08 | 0.624 | 0.40 | 291 |
+(batch SE: the standard error of the window's ratio from five 0.2-s batches, the spread the
+solve-to-solve fluctuation of the pressure work leaves on a 1-s mean; first layer: the mean
+tangential speed of the particles within dx of the pin over the rim speed omega R; l_floor =
+U mu_floor / tau_w, the length over which the wall stress tau_w = M / (2 pi R^2) takes up the rim
+speed at the law's floor, 1e-3 A: `python/stirsph/post/wall_layer.py`). Observed order from 1 to
+0.25 mm: 1.0. The step from 1 to 0.8 mm (the `--fine` run) is 3.5e-4, about one combined
+standard error; the trend over the six sizes is the evidence. The shear layer at the pin stays
+thinner than every spacing (dx / l_floor 3.8-14), and no particle reaches the law's floor
+(T_max below 501.5 C, where mu = 1e-3 A, at every size).
 
-At the case's floor l is 0.05-0.07 mm, 4 to 14 times below the spacing: the shear at the pin is
-a layer the particles do not resolve (the first layer slips by 59% of the rim speed at 1 mm, 28%
-at 0.25 mm), and the residual grows as dx falls (-1.1e-3 to -4.0e-3). With the floor at 1e-2 A
-(l 0.56-0.66 mm, about the spacing) it falls (-2.02e-3 to -1.54e-3, flat between 0.625 and
-0.5 mm; S grows there too and R, of the opposite sign, faster); at 3e-3 A (l about 0.2 mm) it
-grows down to dx / l = 1.2. That pointed at the layer, but with a velocity solve at every step
-(`--set solver.quasi_static.refresh_every=1`) and the layer just as unresolved, the residual
-falls with dx:
+**What made the residual grow with dx before** (found in the eighth session; the seventh had
+traced it to the 20-step interval between solves): between solves a particle's plastic heating
+is the solve's power density q_loc where the particle now is, scaled by mu(T_a) / mu_ref,a as the
+particle softens (`schemes/quasi_static/heat.rs`). mu_ref,a was the particle's own viscosity at
+the solve. A particle that was soft at the solve and has since moved to where the solve's
+material was stiffer thus took that material's whole power density, although its own viscosity
+is far lower, and once at the law's floor its heating no longer fell as it heated: at dx =
+0.35 mm single particles next to the pin heated at about 0.4 K per step past the floor (up to
+503 C, T_melt 502 C) before each solve, and conduction flattened the spot within one step after
+it (probed on the run's 2-s checkpoint, stepped by hand). The particles next to the pin move
+about 1 mm through the frozen field in the 20 steps (one spacing at 1 mm, four at 0.25 mm), so the
+error grew as dx fell. mu_ref,a is now the viscosity the solve had where the particle is
+(sampled as q_loc / (q / mu)_loc, `advection::heating_viscosity`), so the heating is the
+particle's own viscosity at the location's strain rate, capped at the location's power density.
+With the old reference (seventh session's runs, same command): -1.14e-3, -1.31e-3, -1.60e-3,
+-1.47e-3, -2.79e-3, -4.00e-3 at the six sizes, S / P growing from -2.1e-3 to -7.4e-3 and T_max
+to 507.3 and 514.3 C at 0.35 and 0.25 mm. Continuing that 0.35 mm run from its 2-s checkpoint
+with a solve at every step brought the ratio to -1.0e-3 to -1.4e-3 (means over 20-step
+spans) from the first 20 steps on, against -2.8e-3 over six solves continued with the old
+interval: the state at the old solves, not a slow drift of the
+temperature field, carried the excess. A solve at every step (`--set
+solver.quasi_static.refresh_every=1`), where the heating is each particle's own right after its
+solve either way, gives -2.23e-3, -2.00e-3, -1.85e-3, -1.48e-3, -1.08e-3 at 1 to 0.35 mm
+(15 times the cost); the default interval now does as well or better at 20 times fewer solves.
 
-| dx (mm) | floor / A | heat / (beta work) - 1 | S / P | T_max (C) | first layer | mu first layer (Pa s) | tau_w (Pa) | l_floor (mm) | dx / l_floor | solves | wall (s) |
-|---|---|---|---|---|---|---|---|---|---|---|---|
-| 1 | 0.001 | -2.23e-03 | -2.32e-03 | 501.2 | 39% | 3.3e+05 | 1.47e+08 | 0.068 | 14.70 | 937 | 74 |
-| 0.8 | 0.001 | -2.00e-03 | -2.54e-03 | 501.1 | 42% | 4.05e+05 | 1.5e+08 | 0.0667 | 11.99 | 943 | 120 |
-| 0.625 | 0.001 | -1.85e-03 | -2.39e-03 | 501.1 | 47% | 3.96e+05 | 1.51e+08 | 0.0664 | 9.42 | 944 | 217 |
-| 0.5 | 0.001 | -1.48e-03 | -2.30e-03 | 501.3 | 50% | 3.3e+05 | 1.5e+08 | 0.0667 | 7.49 | 946 | 450 |
-| 0.35 | 0.001 | -1.08e-03 | -2.37e-03 | 501.3 | 56% | 2.78e+05 | 1.5e+08 | 0.0665 | 5.26 | 950 | 2197 |
-
-With a solve at every step T_max also stays below T_melt at 0.35 mm (501.3 C, against 507.3 C with
-the default). With a solve at every step the residual is the pressure forces' work at the solves alone
-(-2.25e-3 of the tool power at 1 mm against the ratio's -2.23e-3). With the default the work at
-the solves is -1.38e-3 and -1.52e-3 at 1 and 0.8 mm, and the steps between solves add +2.4e-4
-and +2.1e-4. Other intervals, ratio - 1 at 1 and 0.8 mm (`--set
-solver.quasi_static.refresh_every=N`): every 2 steps -2.44e-3, -2.04e-3 (falls; 30 and 52 s),
-every 5 -1.92e-3, -2.36e-3, every 10 -1.70e-3, -1.87e-3, every 20 -1.14e-3, -1.31e-3 (grow): the
-rule holds with a solve every step or every other step, not from 5 steps on. Twice the particle
-shifting (`--set solver.quasi_static.shifting=2`, every 20 steps) gives -1.32e-3, -1.20e-3,
--0.97e-3, -1.29e-3, -2.37e-3 at 1, 0.8, 0.625, 0.5, 0.35 mm: it falls to 0.625 mm, then grows.
-Refining the step with dx (`solver.quasi_static.advection_angle_max` 0.05 x dx / 1 mm, so that
-the 20-step interval shrinks as dx does) gives -1.65e-3 at 0.8 mm and -1.18e-3 at 0.5 mm, against
--1.14e-3 at 1 mm: not monotone either.
-The scheme's step is bound here by the pin's rotation (advection_angle_max / |omega| = 2.5 ms at
-every spacing: 932-996 steps for 2 s), so 20 steps is 0.05 s and 1 rad of pin rotation at every
-dx: the particles next to the pin move about 1 mm through the frozen field between solves, one
-spacing at 1 mm and four at 0.25 mm. Shrinking that interval with dx through the step alone
-(above) does not make the residual monotone, so its length in time is not all that matters: the
-residual falls cleanly only with a solve every step or every other step. Why the frozen-field
-steps make the work at the solves grow with dx was not found. The arrangement at 2 s barely
-differs: within 3 dx of the pin the nearest-neighbour distance has a median of 0.59 dx at 1 mm
-with both intervals (0.60 and 0.66 dx at 0.5 mm, the default's first layer down to 0.25 dx
-against 0.42 dx with a solve every step), and the neighbour count within 1.5 dx is 5.4-5.8 with
-both (6.0-6.5 farther out; 8 on the lattice). Meeting
-the fine-run rule with the scheme's defaults needs a solve interval that shrinks with dx (a
-re-solve once the particles have moved a fraction of h through the frozen field, say): a solve at
-every step costs 15 times the default at 1 mm (74 s against 5 s), 14 times at 0.5 mm and 16 times at 0.35 mm (2197 s against 138 s), every
-other step 6 times at 1 mm; an interval bound to a tenth of h of motion through the frozen field
-would mean a solve at about every step of the default weld (its first layer turns at 57% of the
-0.05 m/s rim speed, 0.07 mm in a 2.5-ms step, against h / 10 = 0.065 mm at dx = 0.5 mm), 20 times
-its 189 solves, against the speed that #4 asks for. Not done this session: the default stays
-20 steps, which keeps the weld's probe temperatures within 4.5 K of a solve every 2 steps (docs/model.md). The floor is the
-case's material parameter, not a numerical one, so it stays too.
-
-Why (sixth session, `schemes/quasi_static/pressure_work.rs`; the time series now carry the
-terms at each solve, and the metric's text above quotes them for this run): heat / beta - tool
-power is exactly the pressure forces' part -(Pi + P_p) of the discrete balance (test:
-`pressure_work_is_the_whole_energy_residual`, to 1e-11), and that part is the pressure
+Why there is a residual at all (sixth session, `schemes/quasi_static/pressure_work.rs`; the time
+series carry the terms at each solve, and the metric's text above quotes them for this run):
+heat / beta - tool power is exactly the pressure forces' part -(Pi + P_p) of the discrete
+balance (test: `pressure_work_is_the_whole_energy_residual`, to 1e-11): the pressure
 stabilisation's work S = sum V p (D v) plus an integration-by-parts defect R of the opposite
-sign: S = -1.71e-3, -1.86e-3, -2.34e-3, -2.67e-3, -3.93e-3, -4.74e-3 of the tool power at the
-six sizes above (sixth session's runs, means over the solves; the table's S / P is the mean
-over the time-series rows), R = +5.9e-4 to +1.2e-3. To 0.5 mm 86-91% of S comes from the particles that
-see the pin. The case's law (the paper's eq 52, linear in T_melt - T, floored at 1e-3 A)
-reaches its floor there at dx <= 0.625 mm (T_max 505.7 C and 513.8 C at 0.35 and 0.25 mm, over
-T_melt = 502 C), and the weld's shear localises into a layer thinner than the particle spacing:
-at 2 s the first particle layer turns at 41%, 55%, 64% of the rim speed at dx = 1, 0.5,
-0.35 mm, so the flow at the pin is not resolved at any size that was run, and the pressure there
-is rough at the particle scale (h^2 Lap p / p of 0.7, 0.35, 0.26 in that layer). S is not set
-by the stabilisation coefficient (0.5 mm: -2.67e-3, -2.67e-3, -2.55e-3 at eps = 0.25, 0.5, 1;
-more at eps = 0.05, where the odd-even modes come back). With the floor at 1e-2 A (`--set
-material.linear_temperature.mu_min_fraction=1e-2`, reached at every size) the residual does fall
-with dx (the first table); at the case's floor it falls as well once the velocity is solved at
-every step (the second table), so the floor alone does not make it grow. Tried without a
-residual that falls
-with dx (numbers in `pressure_work.rs`): the stabilisation Laplacian corrected for its first
-moment at the wall, the divergence with the boundary ghost turned with the pin, twice the
-particle shifting, and the consistent (projection) stabilisation eps (h^2/mu) (Lap p - D G p)
-with D G p of the last pressure, and (seventh session) a symmetric pair coefficient in the
-stabilisation, which moves no net volume.
+sign (the corrected gradient and divergence are not exact adjoints). The two do not converge
+separately: S stays at -1.8e-3 to -2.3e-3 of the tool power at every size above, and R rises
+from about +2e-4 to +1.3e-3, so their sum falls. S is not set by the stabilisation coefficient
+(0.5 mm, old heating: -2.67e-3, -2.67e-3, -2.55e-3 at eps = 0.25, 0.5, 1; more at eps = 0.05,
+where the odd-even modes come back); five variants of the stabilisation and of the boundary
+treatment (numbers in `pressure_work.rs`) changed it without making it converge.
 
 At the first solve of the weld (uniform cold mu; fifth session, a throw-away test) it reads
 +1.2e-3, -3.9e-3, -1.4e-3 and +5.6e-4 at dx = 1.25, 0.625, 0.4 and 0.3 mm: it changes sign and

@@ -34,6 +34,10 @@ pub struct Snapshot {
     pub v: Vec<V2>,
     /// Plastic heating beta 2 mu D:D (W/m3) of the workpiece (0 on boundaries).
     pub dd: Vec<f64>,
+    /// The same heating per unit viscosity, q / mu = beta 2 D:D (W/(m3 Pa s)), of the workpiece
+    /// at the solve (0 on boundaries): with `dd` it gives the viscosity the solve had where a
+    /// particle now is (`heating_viscosity`).
+    pub dd_per_mu: Vec<f64>,
     pub vol: Vec<f64>,
     pub grid: CellGrid,
     pub vmax: f64,
@@ -53,14 +57,16 @@ pub const COARSE_SPACING_OVER_DX: f64 = 0.5;
 pub const FINE_MARGIN_OVER_H: f64 = 10.0;
 
 impl Snapshot {
-    pub fn new(model: &Model, centre: V2, sets: [&ParticleSet; 3], dd_work: &[f64]) -> Snapshot {
+    pub fn new(model: &Model, centre: V2, sets: [&ParticleSet; 3], dd_work: &[f64], mu_work: &[f64]) -> Snapshot {
         let (mut x, mut v, mut dd, mut vol) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        let mut dd_per_mu = Vec::new();
         let mut vmax: f64 = 0.0;
         for (k, s) in sets.iter().enumerate() {
             for i in 0..s.len() {
                 x.push(model.periodic.wrap(sub(s.x[i], centre)));
                 v.push(s.v[i]);
                 dd.push(if k == 0 { dd_work[i] } else { 0.0 });
+                dd_per_mu.push(if k == 0 && mu_work[i] > 0.0 { dd_work[i] / mu_work[i] } else { 0.0 });
                 vol.push(s.mass[i] / s.rho[i]);
                 if k == 0 {
                     vmax = vmax.max(norm(s.v[i]));
@@ -70,7 +76,7 @@ impl Snapshot {
         let weight = Kernel::new(KernelKind::WendlandC2, 2, model.h);
         let grid = CellGrid::build(&x, weight.support_radius(), model.periodic);
         let pin = model.pin.map(|p| (p.radius, p.motion.velocity));
-        let mut snap = Snapshot { centre, x, v, dd, vol, grid, vmax, weight, fine: None, coarse: None, pin };
+        let mut snap = Snapshot { centre, x, v, dd, dd_per_mu, vol, grid, vmax, weight, fine: None, coarse: None, pin };
         if !snap.x.is_empty() {
             let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
             for p in &snap.x {
@@ -81,7 +87,7 @@ impl Snapshot {
             }
             let fit = |p: V2| {
                 let (v, q) = snap.sample_mls(model, p);
-                [v[0], v[1], q]
+                [v[0], v[1], q[0], q[1]]
             };
             let coarse = GridField::build(lo, hi, COARSE_SPACING_OVER_DX * model.dx, model.periodic, fit);
             let fine = model.pin.map(|pin| {
@@ -98,7 +104,7 @@ impl Snapshot {
     /// The field at `p` (relative to the pin centre at the solve) that particles move with: the
     /// grids' (`sample_grid`), its velocity made tangent to the pin at the pin's surface
     /// (`pin_no_penetration`).
-    pub fn sample(&self, model: &Model, p: V2) -> (V2, f64) {
+    pub fn sample(&self, model: &Model, p: V2) -> (V2, [f64; 2]) {
         let (v, q) = self.sample_grid(model, p);
         (self.pin_no_penetration(model, p, v), q)
     }
@@ -135,7 +141,7 @@ impl Snapshot {
     }
 
     /// The field at `p` (relative to the pin centre at the solve): bilinear on the grids.
-    pub fn sample_grid(&self, model: &Model, p: V2) -> (V2, f64) {
+    pub fn sample_grid(&self, model: &Model, p: V2) -> (V2, [f64; 2]) {
         let p = model.periodic.wrap(p);
         let g = match (&self.fine, &self.coarse) {
             (Some(f), _) if f.contains(p) => f,
@@ -143,17 +149,17 @@ impl Snapshot {
             _ => return self.sample_mls(model, p),
         };
         let s = g.sample(p);
-        ([s[0], s[1]], s[2])
+        ([s[0], s[1]], [s[2], s[3]])
     }
 
-    /// (v, heating W/m3) at a point given relative to the pin centre.
-    /// The moving-least-squares fit of the snapshot's field at `p` (relative to the pin centre).
-    pub fn sample_mls(&self, model: &Model, p: V2) -> (V2, f64) {
+    /// The moving-least-squares fit of the snapshot's field at `p` (relative to the pin centre):
+    /// (v, [heating q (W/m3), q / mu (W/(m3 Pa s))]).
+    pub fn sample_mls(&self, model: &Model, p: V2) -> (V2, [f64; 2]) {
         let k = self.weight;
         let per = model.periodic;
         let r2max = k.support_radius().powi(2);
         let mut m = [[0.0; 3]; 3];
-        let mut rhs = [[0.0; 3]; 3];
+        let mut rhs = [[0.0; 3]; 4];
         let p = per.wrap(p);
         self.grid.for_each_candidate(p, |b| {
             let b = b as usize;
@@ -162,38 +168,59 @@ impl Snapshot {
             if r2 < r2max {
                 let w = self.vol[b] * k.w(r2.sqrt());
                 let basis = [1.0, d[0], d[1]];
-                let vals = [self.v[b][0], self.v[b][1], self.dd[b]];
+                let vals = [self.v[b][0], self.v[b][1], self.dd[b], self.dd_per_mu[b]];
                 for i in 0..3 {
                     for j in 0..3 {
                         m[i][j] += w * basis[i] * basis[j];
                     }
-                    for f in 0..3 {
+                    for f in 0..4 {
                         rhs[f][i] += w * vals[f] * basis[i];
                     }
                 }
             }
         });
         if m[0][0] <= 0.0 {
-            return ([0.0; 2], 0.0);
+            return ([0.0; 2], [0.0; 2]);
         }
-        let mut out = [0.0; 3];
-        for f in 0..3 {
+        let mut out = [0.0; 4];
+        for f in 0..4 {
             out[f] = solve3(m, rhs[f]).map(|x| x[0]).unwrap_or(rhs[f][0] / m[0][0]);
         }
-        ([out[0], out[1]], out[2].max(0.0))
+        ([out[0], out[1]], [out[2].max(0.0), out[3].max(0.0)])
+    }
+}
+
+/// The viscosity the solve had at a sampled point, mu_loc = q_loc / (q / mu)_loc from the
+/// snapshot's two heating fields `sampled` = [q, q / mu] (`Snapshot::sample`), or `mu_own` (the
+/// particle's own mu at the solve) where the solve had no heating there. Between solves the
+/// heating of a particle is q_loc min(1, mu(T_a) / mu_loc) (`heat.rs`): the location's strain
+/// rate at the particle's own viscosity, capped at the location's power density.
+///
+/// Referring the particle's mu(T_a) to its own mu at the solve instead (before 2026-12-14,
+/// eighth session) gave a particle that was soft at the solve and has since moved to where the
+/// solve's material was stiffer that material's whole power density: at dx = 0.35 mm on V8-qs
+/// single particles next to the pin heated at about 160 K/s past the viscosity law's floor
+/// within the 20 steps between solves (up to 503 C against T_melt 502 C), and a conducting
+/// spot that hot is gone within one step of the next solve.
+pub fn heating_viscosity(sampled: [f64; 2], mu_own: f64) -> f64 {
+    let [q, q_per_mu] = sampled;
+    if q > 0.0 && q_per_mu > 0.0 {
+        q / q_per_mu
+    } else {
+        mu_own
     }
 }
 
 /// First stage of the midpoint rule: the snapshot's velocity and heating at every position
 /// `x` (pin centre at `c0`, the start of the step).
-pub fn sample_all(model: &Model, snap: &Snapshot, x: &[V2], c0: V2) -> Vec<(V2, f64)> {
+pub fn sample_all(model: &Model, snap: &Snapshot, x: &[V2], c0: V2) -> Vec<(V2, [f64; 2])> {
     x.par_iter().map(|&x| snap.sample(model, sub(x, c0))).collect()
 }
 
 /// Moves the particles by the midpoint rule x += dt v(x + dt/2 v1, t + dt/2), with `v1` the first
 /// stage (`sample_all`) and `c_mid` the pin centre at t + dt/2. Returns the midpoint velocity of
 /// every particle.
-pub fn advect(model: &Model, snap: &Snapshot, set: &mut ParticleSet, dt: f64, first: &[(V2, f64)], c_mid: V2) -> Vec<V2> {
+pub fn advect(model: &Model, snap: &Snapshot, set: &mut ParticleSet, dt: f64, first: &[(V2, [f64; 2])], c_mid: V2) -> Vec<V2> {
     let res: Vec<(V2, V2)> = set
         .x
         .par_iter()
@@ -216,7 +243,7 @@ pub fn advect(model: &Model, snap: &Snapshot, set: &mut ParticleSet, dt: f64, fi
 /// (after heat, before advection): dr_a = -C h |v_a| dt grad C_a (capped at 0.1 dx), with v_a the
 /// first-stage velocity, and grad T_a = sum_b fv_ab x_ab (T_b - T_a) for dT_a = dr_a . grad T_a.
 /// Returns (dr_a, grad T_a), applied by `apply_shift` after the advection.
-pub fn plan_shift(model: &Model, coef: f64, dt: f64, work: &ParticleSet, w: &PairWeights, ww: &NeighborList, first: &[(V2, f64)]) -> Vec<(V2, V2)> {
+pub fn plan_shift(model: &Model, coef: f64, dt: f64, work: &ParticleSet, w: &PairWeights, ww: &NeighborList, first: &[(V2, [f64; 2])]) -> Vec<(V2, V2)> {
     let per = model.periodic;
     let h = model.h;
     let cap = 0.1 * model.dx;

@@ -14,7 +14,7 @@ use crate::neighbors::Periodicity;
 use crate::vec2::V2;
 
 /// Values carried per node.
-pub const NV: usize = 3;
+pub const NV: usize = 4;
 
 pub struct GridField {
     origin: V2,
@@ -113,7 +113,7 @@ mod tests {
 
     #[test]
     fn bilinear_fields_are_exact_and_quadratics_within_the_bound() {
-        let lin = |p: V2| [1.0 + 2.0 * p[0] - 3.0 * p[1], 4.0 * p[0] * p[1], p[0] * p[0]];
+        let lin = |p: V2| [1.0 + 2.0 * p[0] - 3.0 * p[1], 4.0 * p[0] * p[1], p[0] * p[0], 0.0];
         let g = GridField::build([-1.0, -0.5], [2.0, 1.5], 0.1, Periodicity::none(), lin);
         let mut max_q: f64 = 0.0;
         for k in 0..997 {
@@ -135,7 +135,7 @@ mod tests {
     #[test]
     fn periodic_x_wraps() {
         let per = Periodicity::periodic_x(0.0, 1.0);
-        let f = |p: V2| [(2.0 * std::f64::consts::PI * p[0]).sin(), p[1], 0.0];
+        let f = |p: V2| [(2.0 * std::f64::consts::PI * p[0]).sin(), p[1], 0.0, 0.0];
         let g = GridField::build([0.0, 0.0], [1.0, 1.0], 0.01, per, f);
         for &x in &[0.0, 0.3, 0.999, 1.2, -0.4] {
             let s = g.sample([x, 0.25]);

@@ -4,9 +4,11 @@
 //! sub-steps with dt_sub <= cfl_thermal h^2 rho c_p / k.
 //!
 //! Plastic heating of sub-step k: q_a^k = q_a min(mu(T_a^k, eps_a) / mu_ref,a, 1), where q_a is
-//! the solve's beta 2 mu D:D at the particle (W/m3) and mu_ref,a its viscosity at the solve: the
-//! velocity field is frozen between solves, so the power the frozen field dissipates in a
-//! particle that softens falls with its viscosity, within the step too. The heating is therefore
+//! the solve's beta 2 mu D:D where the particle is (W/m3) and mu_ref,a the viscosity the solve
+//! had there (the particle's own right after a solve, the sampled one between solves:
+//! `advection::heating_viscosity`): the velocity field is frozen between solves, so the power the
+//! frozen field dissipates in a particle that softens falls with its viscosity, within the step
+//! too. The heating is therefore
 //! self-limiting inside the step (dq/dT < 0), and the step needs no heating limit for
 //! stability: `mod.rs` bounds it by the net temperature rate instead (heating_dT_max). The pair coefficients
 //! kappa_ab = (dT_a/dt) / (T_a - T_b) of the conduction term are computed once per advection step

@@ -185,7 +185,7 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     cache.stats.last = f.report.clone();
     let t_snap = std::time::Instant::now();
     let q: Vec<f64> = f.heating.clone();
-    cache.snapshot = Some(Snapshot::new(model, centre(model, st.time), [&st.work, &st.tool, &st.wall], &q));
+    cache.snapshot = Some(Snapshot::new(model, centre(model, st.time), [&st.work, &st.tool, &st.wall], &q, &st.work.mu));
     cache.heat_rate_max = net_rate_max(model, &st.work, &cache.cond_rate, &q);
     cache.q = q;
     cache.mu_solve = st.work.mu.clone();
@@ -288,24 +288,28 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     let first = advection::sample_all(model, &snap, &st.work.x, c0);
     let first_tracer = if st.tracer.is_empty() { Vec::new() } else { advection::sample_all(model, &snap, &st.tracer.x, c0) };
     cache.stats.profile.sampling_s += t_s.elapsed().as_secs_f64();
-    // Heating of each particle: the solve's beta 2 mu D:D (nodal right after the solve; else
-    // sampled in the pin's frame where the particle now is); `heat.rs` scales it down by
-    // mu(T_a)/mu_solve,a in every sub-step where the particle has softened since the solve.
-    // Sampling the power density, not D:D times the particle's own mu, keeps the heat consistent
-    // with the tool power across the steep viscosity layer at the pin (a cold particle next to
-    // the soft layer would otherwise take the layer's strain rate at its own, 100x larger,
-    // viscosity).
+    // Heating of each particle (`advection::heating_viscosity`): right after the solve its own
+    // beta 2 mu D:D and mu; else the power density q_loc the solve had where the particle now is
+    // (sampled in the pin's frame) with the viscosity mu_loc the solve had there. `heat.rs`
+    // applies q_loc min(1, mu(T_a) / mu_loc) in every sub-step, i.e. min(q_loc, mu(T_a) beta 2
+    // D:D_loc): the particle's own viscosity at the location's strain rate, never above the
+    // location's power density (a cold particle next to the soft layer would otherwise take the
+    // layer's strain rate at its own, 100x larger, viscosity).
     let t_h = clock();
     let law = &model.law;
     let fresh = cache.since_solve == 0;
-    let heat_q: Vec<f64> = if fresh { cache.q.clone() } else { first.iter().map(|f| f.1).collect() };
+    let (heat_q, heat_mu): (Vec<f64>, Vec<f64>) = if fresh {
+        (cache.q.clone(), cache.mu_solve.clone())
+    } else {
+        first.iter().zip(&cache.mu_solve).map(|(f, &mu_own)| (f.1[0], advection::heating_viscosity(f.1, mu_own))).unzip()
+    };
     for a in 0..st.work.len() {
         st.work.mu[a] = law.mu_at(st.work.temp[a], st.work.strain_rate[a], st.work.x[a]);
     }
     let weights = pair_weights::pair_weights(model, &st.work, [&st.tool, &st.wall], nb);
     let th = tool_heat::tool_heat(model, &st.work, &st.tool, nb);
     let tool = th.as_ref().map(|c| heat::ToolStep { set: &mut st.tool, nb, c });
-    let hs = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, &heat_q, &cache.mu_solve, tool, dt);
+    let hs = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, &heat_q, &heat_mu, tool, dt);
     let (heat, loss) = (hs.heat, hs.loss);
     cache.heat_rate_max = net_rate_max(model, &st.work, &hs.cond_rate, &hs.q_last);
     cache.cond_rate = hs.cond_rate;

@@ -26,7 +26,8 @@
 //! reported per solve (the time series' `pressure_power_W_per_m`, `stabilisation_power_W_per_m`),
 //! S also over the particles that see the tool.
 //!
-//! Measured on V8-qs (sixth session, 2026-12-14; S and R: means over the solves in [1, 2] s as
+//! Measured on V8-qs with the heating rule of that time (sixth session, 2026-12-14; the current
+//! rule's numbers are below; S and R: means over the solves in [1, 2] s as
 //! shares of P, S there summed as V p eps (h^2/mu) Lap p, which the continuity rows make equal to
 //! V p (D v) to the solver's tolerance (1-4% apart); `stirsph run cases/verify/energy-balance.toml --set solver.scheme="quasi-static" --set
 //! particles.dx=DX`):
@@ -38,7 +39,7 @@
 //! | S within R + 3h of the pin | -1.49e-3 | | -2.20e-3 | -2.49e-3 | -2.99e-3 | -2.18e-3 |
 //! | R | +5.9e-4 | +5.6e-4 | +7.4e-4 | +1.19e-3 | +1.03e-3 | +7.8e-4 |
 //!
-//! The residual grows as dx falls (within V8's 1% bound to 0.25 mm), and S is all of it. The
+//! The residual grew as dx fell (within V8's 1% bound to 0.25 mm), and S was all of it. The
 //! case's law (the paper's eq 52, mu = A (T_melt - T)/(T_melt - T_ref), floored at 1e-3 A) goes to
 //! its floor at the pin: mu_min 3.0e5, 3.1e5, 2.0e5, 2.0e5, 2.0e5, 2.0e5 Pa s and T_max 501.3,
 //! 501.3, 501.5, 501.6, 505.7, 513.8 C (T_melt 502 C) at the six sizes, so the viscosity falls
@@ -51,8 +52,8 @@
 //! With the floor at 1e-2 A instead (`--set material.linear_temperature.mu_min_fraction=1e-2`,
 //! reached at the pin at every size; T_max 524-529 C) the residual falls with dx, slowly:
 //! -2.02e-3, -1.73e-3, -1.61e-3 at 1, 0.5, 0.35 mm (S -3.55e-3, -4.67e-3, -5.11e-3, with R
-//! growing against it; means over the time-series rows); its growth at the case's floor goes with
-//! the 1000-fold contrast at the wall, which only the finer runs reach.
+//! growing against it; means over the time-series rows). That pointed at the floor, but the
+//! finer runs reached it only through the heating error found in the eighth session (below).
 //! S is not the stabilisation's coefficient at work: at 0.5 mm it is -2.67e-3, -2.67e-3, -2.55e-3
 //! at eps = 0.25, 0.5, 1 (1 mm: -2.60e-3, -1.71e-3, -1.32e-3) and larger at eps = 0.05 (-3.5e-3,
 //! 1 mm -6.0e-3: the odd-even pressure modes come back). Tried, none converges with dx (residual
@@ -74,17 +75,28 @@
 //! `python studies/v8qs_wall_layer.py`; tables in docs/validation.md, V8-qs): the wall stress
 //! tau_w = M / (2 pi R^2) is 1.4-1.9e8 Pa, so at the law's floor the velocity gradient at the wall
 //! takes the rim speed U within l = U mu_floor / tau_w = 0.05-0.07 mm, 3.8 to 14 times below the
-//! spacings run. It is not what makes the residual grow: with a velocity solve at every step
-//! (`solver.quasi_static.refresh_every = 1`) and the layer as unresolved, the residual falls with
-//! dx, -2.23e-3, -2.00e-3, -1.85e-3, -1.48e-3, -1.08e-3 at 1 / 0.8 / 0.625 / 0.5 / 0.35 mm, and is the work at the
-//! solves alone. With the default 20 steps between solves (0.05 s and 1 rad of pin rotation at
-//! every dx: the step is bound by advection_angle_max / |omega|) the particles next to the pin move
-//! about 1 mm through the frozen field between solves, one spacing at 1 mm, four at 0.25 mm, and
-//! the work at the solves grows as dx falls. At 1 / 0.8 mm: every 2 steps -2.44e-3, -2.04e-3
-//! (falls), every 5 -1.92e-3, -2.36e-3, every 10 -1.70e-3, -1.87e-3, every 20 -1.14e-3, -1.31e-3
-//! (grow). Twice the shifting, every 20 steps: -1.32e-3, -1.20e-3, -0.97e-3, -1.29e-3, -2.37e-3 at
-//! 1 / 0.8 / 0.625 / 0.5 / 0.35 mm (falls, then grows). The step refined with dx
-//! (advection_angle_max 0.04 at 0.8 mm, 0.025 at 0.5 mm): -1.65e-3, -1.18e-3 (not monotone).
+//! spacings run. It is not what made the residual grow: with a velocity solve at every step
+//! (`solver.quasi_static.refresh_every = 1`) and the layer as unresolved, the residual fell with
+//! dx, -2.23e-3, -2.00e-3, -1.85e-3, -1.48e-3, -1.08e-3 at 1 / 0.8 / 0.625 / 0.5 / 0.35 mm.
+//!
+//! What made it grow (eighth session): between solves a particle's heating was referred to its
+//! own viscosity at the solve (`heat.rs`: q_loc min(1, mu(T_a) / mu_ref,a)), so a particle that
+//! was soft at the solve took the whole power density of the stiffer material the solve had
+//! where it then was; single particles next to the pin heated past the law's floor in the 20
+//! steps between solves (0.35 mm: 0.4 K per step, up to 503 C), and the solves that followed saw
+//! those spots. The reference is now the viscosity the solve had at the particle's place
+//! (`advection::heating_viscosity`), and with the default 20-step interval the residual falls
+//! with dx at about first order, T_max staying below the floor's 501.5 C at every size (2 threads,
+//! same command as the table above):
+//!
+//! | dx (mm) | 1 | 0.8 | 0.625 | 0.5 | 0.35 | 0.25 |
+//! |---|---|---|---|---|---|---|
+//! | heat / (beta work) - 1 over [1, 2] s | -1.92e-3 | -1.57e-3 | -1.48e-3 | -1.04e-3 | -7.3e-4 | -4.8e-4 |
+//! | S / P (means of the time-series rows) | -2.08e-3 | -2.19e-3 | -2.24e-3 | -2.13e-3 | -2.30e-3 | -1.82e-3 |
+//! | T_max (C) | 501.1 | 501.1 | 501.2 | 501.3 | 501.3 | 501.4 |
+//!
+//! S no longer grows, but it does not fall either; R rises against it (about +2e-4 to +1.3e-3),
+//! and their sum is what converges.
 use rayon::prelude::*;
 
 use super::geometry::{ParticleOps, Side};

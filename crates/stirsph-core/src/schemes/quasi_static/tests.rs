@@ -640,3 +640,43 @@ fn pressure_work_is_the_whole_energy_residual() {
     assert!(sim.qs.as_ref().unwrap().loads.power > 0.0);
     gap_of(&sim, "plane Couette");
 }
+
+/// Between solves a particle's heating is referred to the viscosity the solve had where the
+/// particle now is (`advection::heating_viscosity`), not to its own viscosity at the solve. A
+/// snapshot with the same strain rate everywhere (q / mu = s0) and mu 100 times larger for
+/// x < 0 than for x > 0: the sampled viscosity is each half's to round-off away from the
+/// interface (the fit is linear in the values, and q = mu s holds pair by pair), so a particle
+/// that was soft at the solve and now sits in the stiff half heats at its own viscosity times the
+/// location's strain rate, 1/100 of the stiff material's power density there; referred to its
+/// own mu at the solve (the rule before the eighth session) it would take all of it.
+#[test]
+fn heating_between_solves_is_referred_to_the_viscosity_where_the_particle_is() {
+    use super::advection::{heating_viscosity, Snapshot};
+    let sim = Simulation::new(annulus(5e-4, ViscousOperator::Central)).unwrap();
+    let (mu_soft, mu_stiff, s0) = (2.0e5, 2.0e7, 3.0e3);
+    let w = &sim.state.work;
+    let mu: Vec<f64> = w.x.iter().map(|x| if x[0] > 0.0 { mu_soft } else { mu_stiff }).collect();
+    let q: Vec<f64> = mu.iter().map(|m| m * s0).collect();
+    let snap = Snapshot::new(&sim.model, [0.0, 0.0], [w, &sim.state.tool, &sim.state.wall], &q, &mu);
+    let r = 0.5 * (R1 + R2);
+    let mut checked = 0;
+    for k in 0..16 {
+        let th = 2.0 * std::f64::consts::PI * (k as f64 + 0.5) / 16.0;
+        let p = [r * th.cos(), r * th.sin()];
+        if p[0].abs() < 3e-3 {
+            continue;
+        }
+        let (_, sampled) = snap.sample(&sim.model, p);
+        let (mu_here, q_here) = if p[0] > 0.0 { (mu_soft, mu_soft * s0) } else { (mu_stiff, mu_stiff * s0) };
+        let mu_loc = heating_viscosity(sampled, mu_soft);
+        assert!((mu_loc / mu_here - 1.0).abs() < 1e-9, "at {p:?}: mu_loc {mu_loc:e}, expected {mu_here:e}");
+        assert!((sampled[0] / q_here - 1.0).abs() < 1e-9, "at {p:?}: q {:e}, expected {q_here:e}", sampled[0]);
+        // The soft particle's heating there (heat.rs: q_loc min(1, mu(T_a) / mu_loc)).
+        let heating = sampled[0] * (mu_soft / mu_loc).min(1.0);
+        assert!((heating / (mu_soft * s0) - 1.0).abs() < 1e-9, "at {p:?}: heating {heating:e}");
+        checked += 1;
+    }
+    assert!(checked >= 8, "{checked} points checked");
+    // No heating sampled: the particle's own viscosity.
+    assert_eq!(heating_viscosity([0.0, 0.0], 7.0), 7.0);
+}
