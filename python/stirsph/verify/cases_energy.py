@@ -180,8 +180,12 @@ solve either way, gives -2.23e-3, -2.00e-3, -1.85e-3, -1.48e-3, -1.08e-3 at 1 to
 (15 times the cost); the default interval now does as well or better at 20 times fewer solves.
 
 Why there is a residual at all (sixth session, `schemes/quasi_static/pressure_work.rs`; the time
-series carry the terms at each solve, and the metric's text above quotes them for this run):
-heat / beta - tool power is exactly the pressure forces' part -(Pi + P_p) of the discrete
+series carry the terms at each solve, and the metric's text above quotes them for this run): the
+central operator's heating is its own pair dissipation (docs/model.md), so the balance is an
+identity of its viscous part (V4: -2.8e-6), and between solves the tool's loads follow the
+heating of the frozen field as the material softens, on the step right after a solve too
+(without that, -0.0038 at dx = 0.8 mm instead of -0.0018, fifth session). What is left,
+heat / beta - tool power, is exactly the pressure forces' part -(Pi + P_p) of the discrete
 balance (test: `pressure_work_is_the_whole_energy_residual`, to 1e-11): the pressure
 stabilisation's work S = sum V p (D v) plus an integration-by-parts defect R of the opposite
 sign (the corrected gradient and divergence are not exact adjoints). The two do not converge
