@@ -178,6 +178,10 @@ temperature field, carried the excess. A solve at every step (`--set
 solver.quasi_static.refresh_every=1`), where the heating is each particle's own right after its
 solve either way, gives -2.23e-3, -2.00e-3, -1.85e-3, -1.48e-3, -1.08e-3 at 1 to 0.35 mm
 (15 times the cost); the default interval now does as well or better at 20 times fewer solves.
+With the new heating the interval no longer decides the trend (1 and 0.8 mm, `--set
+solver.quasi_static.refresh_every=N`): every 5 steps -2.15e-3, -1.63e-3, every 10 -1.82e-3,
+-1.66e-3, every 20 -1.92e-3, -1.57e-3; with the old heating every 5 and every 10 grew too
+(-1.92e-3, -2.36e-3 and -1.70e-3, -1.87e-3).
 
 Why there is a residual at all (sixth session, `schemes/quasi_static/pressure_work.rs`; the time
 series carry the terms at each solve, and the metric's text above quotes them for this run): the
