@@ -9,7 +9,8 @@ Runs cases/verify/energy-balance.toml with ``solver.scheme = "quasi-static"`` (t
 (``material.linear_temperature.mu_min_fraction``; 1e-3 is the case's), with ``--refresh N`` a
 velocity solve every N steps (``solver.quasi_static.refresh_every``; the default's 20 without
 it), then prints one markdown
-row per run: heat / (beta x tool work) - 1 over [1, 2] s (V8's metric, signed), the stabilisation's
+row per run: heat / (beta x tool work) - 1 over [1, 2] s (V8's metric, signed) and its standard
+error from five batches (``cases_energy.batch_standard_error``), the stabilisation's
 share of the tool power (``pressure_work.rs``), and the wall layer of the last frame
 (:mod:`stirsph.post.wall_layer`): the first layer's speed over the rim speed, the wall
 length l = U mu_floor / tau_w and dx / l. Existing run folders are reused (delete them to
@@ -27,7 +28,7 @@ import numpy as np
 from stirsph.case import load_case
 from stirsph.run import run_case
 from stirsph.verify.base import read_timeseries
-from stirsph.verify.cases_energy import EnergyBalanceQS, second_half_ratio
+from stirsph.verify.cases_energy import EnergyBalanceQS, batch_standard_error, second_half_ratio
 from stirsph.post.wall_layer import wall_layer
 
 
@@ -39,7 +40,7 @@ def row(run_dir: Path, case: dict) -> str:
     lay = wall_layer(run_dir, case)
     summary = json.loads((run_dir / "summary.json").read_text())
     return (f"| {case['particles']['dx'] * 1e3:g} | {case['material']['linear_temperature']['mu_min_fraction']:g} "
-            f"| {ratio - 1:+.2e} | {s:+.2e} | {summary['T_max_C']:.1f} | {100 * lay.first_layer_speed:.0f}% "
+            f"| {ratio - 1:+.2e} | {batch_standard_error(ts, case['material']['beta']):.1e} | {s:+.2e} | {summary['T_max_C']:.1f} | {100 * lay.first_layer_speed:.0f}% "
             f"| {lay.mu_first:.3g} | {lay.wall_shear:.3g} | {lay.l_floor * 1e3:.3g} | {lay.dx / lay.l_floor:.2f} "
             f"| {summary['quasi_static']['solves']} | {summary['wall_time_s']:.0f} |")
 
@@ -52,9 +53,9 @@ def main() -> None:
     p.add_argument("--out", type=Path, default=Path("runs/studies/v8qs"))
     a = p.parse_args()
     vc = EnergyBalanceQS()
-    print("| dx (mm) | floor / A | heat / (beta work) - 1 | S / P | T_max (C) | first layer "
+    print("| dx (mm) | floor / A | heat / (beta work) - 1 | batch SE | S / P | T_max (C) | first layer "
           "| mu first layer (Pa s) | tau_w (Pa) | l_floor (mm) | dx / l_floor | solves | wall (s) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for floor in a.floor:
         for dx in a.dx:
             extra = [] if a.refresh is None else [f"solver.quasi_static.refresh_every={a.refresh}"]

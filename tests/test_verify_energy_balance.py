@@ -39,3 +39,36 @@ def test_v8_heat_is_beta_times_work(v8):
     m = v8["heat_vs_beta_work"]
     assert m.bound == 0.01
     assert m.value < 1e-3, f"heat_vs_beta_work: {m.value:.4g} (bound 1e-3 here): {m.description}"
+
+
+def test_batch_standard_error_of_the_ratio():
+    """batch_standard_error on a synthetic ledger whose five second-half spans have the known
+    ratios 1 + (-2, -1, 0, 1, 2) e-3: their sample standard deviation over sqrt(5), exactly; and
+    zero for a constant ratio. The kinetic and elastic energy changes are taken out as in
+    second_half_ratio."""
+    import numpy as np
+
+    from stirsph.verify.cases_energy import batch_standard_error, second_half_ratio
+
+    beta, n = 0.9, 5
+    t = np.linspace(0.0, 2.0, 101)  # rows every 0.02 s; the second half is [1, 2] s
+    rates = 1.0 + 1e-3 * np.array([-2.0, -1.0, 0.0, 1.0, 2.0])
+    work = 1e4 * t
+    kinetic = 50.0 * np.sin(t)
+    elastic = 20.0 * t**2
+    heat = np.zeros_like(t)
+    span = (t >= 1.0 - 1e-12)
+    k = np.minimum(((t - 1.0) / 0.2 + 1e-9).astype(int), n - 1)
+    d_avail = np.diff(work - kinetic - elastic, prepend=0.0)
+    for j in range(1, len(t)):
+        r = rates[k[j - 1]] if span[j - 1] else 1.0
+        heat[j] = heat[j - 1] + beta * r * d_avail[j]
+    ts = {"t_s": t, "heat_J_per_m": heat, "work_J_per_m": work, "kinetic_J_per_m": kinetic,
+          "elastic_J_per_m": elastic}
+    se = batch_standard_error(ts, beta, n)
+    expected = np.std(rates, ddof=1) / np.sqrt(n)
+    assert abs(se / expected - 1.0) < 1e-9, (se, expected)
+    _, ratio, _ = second_half_ratio(ts, beta)
+    assert abs(ratio - 1.0) < 1e-3
+    ts["heat_J_per_m"] = beta * np.cumsum(d_avail)
+    assert batch_standard_error(ts, beta, n) < 1e-12

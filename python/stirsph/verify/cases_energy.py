@@ -43,6 +43,29 @@ def second_half_ratio(ts: dict, beta: float) -> tuple[int, float, float]:
     return i, dh / (beta * (dw - dk - de)), dh / (beta * dw)
 
 
+def batch_standard_error(ts: dict, beta: float, batches: int = 5) -> float:
+    """The standard error of :func:`second_half_ratio`'s ratio: the second half split into
+    ``batches`` spans of equal duration (at the nearest rows), the same ratio over each span,
+    and their sample standard deviation over sqrt(batches) (the method of batch means). The
+    quasi-static scheme's ratio moves from solve to solve with the work of the pressure forces,
+    so a 1-s window carries a spread of 1e-4 (V8-qs); differences between runs below it are not
+    resolved."""
+    t = ts["t_s"]
+    edges = np.linspace(0.5 * t[-1], t[-1], batches + 1)
+    idx = [int(np.argmin(np.abs(t - e))) for e in edges]
+    el = ts.get("elastic_J_per_m")
+    el = np.zeros_like(t) if el is None else el
+
+    def span(a: int, b: int) -> float:
+        dh = ts["heat_J_per_m"][b] - ts["heat_J_per_m"][a]
+        dw = ts["work_J_per_m"][b] - ts["work_J_per_m"][a]
+        dk = ts["kinetic_J_per_m"][b] - ts["kinetic_J_per_m"][a]
+        return dh / (beta * (dw - dk - (el[b] - el[a])))
+
+    r = np.array([span(a, b) for a, b in zip(idx[:-1], idx[1:])])
+    return float(np.std(r, ddof=1) / np.sqrt(batches))
+
+
 class EnergyBalance(VerifyCase):
     name, label, title = "energy-balance", "V8", "Energy balance of a weld"
     notes = """Settings: those of cases/paper-validation.toml (inertia scaling 4e8, gauge equation of state,
@@ -80,6 +103,7 @@ residual, not XSPH, which only moved it."""
         ts = read_timeseries(run_dir)
         t, beta = ts["t_s"], case["material"]["beta"]
         i, ratio, raw = second_half_ratio(ts, beta)
+        se = batch_standard_error(ts, beta)
         if case["solver"]["scheme"] == "quasi-static":
             # No inertia: the ledger's kinetic energy is 0 and the ratio is the raw one.
             what = "|heat / (beta x tool work) - 1| (no kinetic energy: quasi-static)"
@@ -107,7 +131,8 @@ residual, not XSPH, which only moved it."""
                                "|stored - stored0 - (heat - loss)| / heat over the run"),
             "heat_vs_beta_work": Metric(
                 abs(ratio - 1.0), BOUND,
-                f"{what} over t in [{t[i]:g}, {t[-1]:g}] s (ratio {ratio:.5f}; raw heat / "
+                f"{what} over t in [{t[i]:g}, {t[-1]:g}] s (ratio {ratio:.5f}, standard error "
+                f"{se:.1e} from five batches; raw heat / "
                 f"(beta x work) {raw:.5f}){extra}"),
         }
         panels = [Panel("heat rate against beta x tool power", "t (s)", "W/m",
