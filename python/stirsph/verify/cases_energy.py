@@ -28,19 +28,25 @@ from ..post.wall_layer import wall_layer
 BOUND = 0.01
 
 
-def second_half_ratio(ts: dict, beta: float) -> tuple[int, float, float]:
-    """(i, ratio, raw) of the time series ``ts`` over its second half (rows i to the last):
-    heat / (beta x (tool work - kinetic and elastic energy change)) and heat / (beta x work)."""
-    t = ts["t_s"]
-    i = int(np.argmin(np.abs(t - 0.5 * t[-1])))
-    dh = ts["heat_J_per_m"][-1] - ts["heat_J_per_m"][i]
-    dw = ts["work_J_per_m"][-1] - ts["work_J_per_m"][i]
-    dk = ts["kinetic_J_per_m"][-1] - ts["kinetic_J_per_m"][i]
+def span_ratio(ts: dict, beta: float, a: int, b: int) -> tuple[float, float]:
+    """(ratio, raw) of the time series ``ts`` between rows a and b: heat / (beta x (tool work -
+    kinetic and elastic energy change)) and heat / (beta x work)."""
+    dh = ts["heat_J_per_m"][b] - ts["heat_J_per_m"][a]
+    dw = ts["work_J_per_m"][b] - ts["work_J_per_m"][a]
+    dk = ts["kinetic_J_per_m"][b] - ts["kinetic_J_per_m"][a]
     # The elastic energy of the weakly compressible system (runs written before the column
     # existed have none: 0).
     el = ts.get("elastic_J_per_m")
-    de = 0.0 if el is None else el[-1] - el[i]
-    return i, dh / (beta * (dw - dk - de)), dh / (beta * dw)
+    de = 0.0 if el is None else el[b] - el[a]
+    return dh / (beta * (dw - dk - de)), dh / (beta * dw)
+
+
+def second_half_ratio(ts: dict, beta: float) -> tuple[int, float, float]:
+    """(i, ratio, raw) of the time series ``ts`` over its second half (rows i to the last), as
+    :func:`span_ratio`."""
+    t = ts["t_s"]
+    i = int(np.argmin(np.abs(t - 0.5 * t[-1])))
+    return (i, *span_ratio(ts, beta, i, len(t) - 1))
 
 
 def batch_standard_error(ts: dict, beta: float, batches: int = 5) -> float:
@@ -51,18 +57,8 @@ def batch_standard_error(ts: dict, beta: float, batches: int = 5) -> float:
     so a 1-s window carries a spread of 1e-4 (V8-qs); differences between runs below it are not
     resolved."""
     t = ts["t_s"]
-    edges = np.linspace(0.5 * t[-1], t[-1], batches + 1)
-    idx = [int(np.argmin(np.abs(t - e))) for e in edges]
-    el = ts.get("elastic_J_per_m")
-    el = np.zeros_like(t) if el is None else el
-
-    def span(a: int, b: int) -> float:
-        dh = ts["heat_J_per_m"][b] - ts["heat_J_per_m"][a]
-        dw = ts["work_J_per_m"][b] - ts["work_J_per_m"][a]
-        dk = ts["kinetic_J_per_m"][b] - ts["kinetic_J_per_m"][a]
-        return dh / (beta * (dw - dk - (el[b] - el[a])))
-
-    r = np.array([span(a, b) for a, b in zip(idx[:-1], idx[1:])])
+    idx = [int(np.argmin(np.abs(t - e))) for e in np.linspace(0.5 * t[-1], t[-1], batches + 1)]
+    r = np.array([span_ratio(ts, beta, a, b)[0] for a, b in zip(idx[:-1], idx[1:])])
     return float(np.std(r, ddof=1) / np.sqrt(batches))
 
 
