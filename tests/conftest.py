@@ -1,9 +1,17 @@
-"""Shared fixtures: case files in a temporary folder, and a stand-in for the compiled core.
+"""Shared fixtures: case files in a temporary folder, and a stand-in for the compiled core; and
+the CI policy on a missing core and on skipped tests.
 
 ``StandInSimulation`` implements the interface of ``stirsph._core.Simulation``
 (docs/interfaces.md) with made-up, deterministic fields so the driver, the run folder and the
 CLI can be tested without building the Rust core. It is a test double: it holds no physics,
 and no test reads physical meaning into its numbers.
+
+Under CI (environment variable ``CI`` = ``true``, any case; ``.ci/run`` sets it) a compiled core
+that does not import ends the run at its start with a failure, and any skipped test whose reason
+is not in ``EXPECTED_SKIPS`` makes the run fail (exit status 1) after it, listed in the summary:
+the modules that need the core skip themselves without it (``pytest.importorskip``), which is
+right on a machine without a build but would let a broken core pass CI with the physics skipped
+(issue #15). Without ``CI=true`` both are only what pytest does anyway (skips are skips).
 """
 
 from __future__ import annotations
@@ -24,6 +32,70 @@ try:  # an installed stirsph (or PYTHONPATH=python) comes first; else the checko
     import stirsph  # noqa: F401
 except ImportError:
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "python"))
+
+
+#: Skips CI accepts: the skip's reason, exactly as given to ``pytest.skip`` (pytest's "Skipped: "
+#: prefix left off), with why it is expected. Empty: every skip in tests/ today is one of a
+#: missing compiled core, which CI must not accept.
+EXPECTED_SKIPS: dict[str, str] = {}
+
+
+def _under_ci() -> bool:
+    return os.environ.get("CI", "").strip().lower() == "true"
+
+
+def pytest_sessionstart(session):
+    """Under CI, a compiled core that does not import fails the run before any test."""
+    if not _under_ci():
+        return
+    try:
+        import stirsph._core  # noqa: F401
+    except Exception as exc:  # an ImportError, or whatever a broken extension raises
+        pytest.exit(f"CI=true: the compiled core stirsph._core does not import "
+                    f"({type(exc).__name__}: {exc}); the tests that need it would be skipped, "
+                    "so the run fails", returncode=pytest.ExitCode.TESTS_FAILED)
+
+
+_SKIPS: list[tuple[str, str]] = []  # (node id, reason) of each skip seen
+
+
+def _skip_reason(report) -> str:
+    longrepr = report.longrepr
+    reason = longrepr[2] if isinstance(longrepr, tuple) and len(longrepr) == 3 else str(longrepr)
+    return reason[len("Skipped: "):] if reason.startswith("Skipped: ") else reason
+
+
+def _note_skip(report):
+    if report.skipped and not hasattr(report, "wasxfail"):
+        _SKIPS.append((report.nodeid, _skip_reason(report)))
+
+
+def pytest_runtest_logreport(report):
+    _note_skip(report)
+
+
+def pytest_collectreport(report):
+    _note_skip(report)
+
+
+def _unexpected_skips() -> list[tuple[str, str]]:
+    return [(node, reason) for node, reason in _SKIPS if reason not in EXPECTED_SKIPS]
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Under CI, a run that would pass with a skip not in EXPECTED_SKIPS fails instead."""
+    if _under_ci() and exitstatus == pytest.ExitCode.OK and _unexpected_skips():
+        session.exitstatus = pytest.ExitCode.TESTS_FAILED
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    unexpected = _unexpected_skips()
+    if _under_ci() and unexpected:
+        terminalreporter.section("skips not expected under CI (tests/conftest.py EXPECTED_SKIPS)",
+                                 red=True)
+        for node, reason in unexpected:
+            terminalreporter.line(f"{node}: {reason}")
+        terminalreporter.line(f"CI=true: {len(unexpected)} unexpected skip(s): the run fails")
 
 
 @pytest.fixture
@@ -56,6 +128,10 @@ class StandInUnstable(RuntimeError):
     """Stands for ``stirsph._core.UnstableError``."""
 
 
+class StandInCheckpointError(ValueError):
+    """Stands for ``stirsph._core.CheckpointError``."""
+
+
 class StandInSimulation:
     """The interface of ``stirsph._core.Simulation`` with deterministic made-up values.
 
@@ -82,15 +158,20 @@ class StandInSimulation:
         self.x0 = x[np.linalg.norm(x - self._centre(0.0), axis=1) > self.case["tool"]["radius"]]
 
     @classmethod
-    def restore(cls, state: bytes) -> "StandInSimulation":
-        data = json.loads(state)
+    def restore(cls, state: bytes) -> "tuple[StandInSimulation, str, str]":
+        """(simulation, driver record, build), as the core's; StandInCheckpointError for bytes
+        that are not the stand-in's checkpoint."""
+        try:
+            data = json.loads(state)
+        except ValueError:
+            raise StandInCheckpointError("not a stand-in checkpoint") from None
         sim = cls(data["case"])
         sim.time, sim.steps = data["time"], data["steps"]
-        return sim
+        return sim, data.get("driver", ""), "stand-in"
 
-    def checkpoint(self) -> bytes:
+    def checkpoint(self, driver: str = "") -> bytes:
         return json.dumps({"case": json.dumps(self.case), "time": self.time,
-                           "steps": self.steps}).encode()
+                           "steps": self.steps, "driver": driver}).encode()
 
     def _centre(self, t: float) -> np.ndarray:
         tool = self.case["tool"]
@@ -168,7 +249,8 @@ def stand_in_core(monkeypatch):
     stand-in's switches after the test."""
     import stirsph.run as run
 
-    module = types.SimpleNamespace(Simulation=StandInSimulation, UnstableError=StandInUnstable)
+    module = types.SimpleNamespace(Simulation=StandInSimulation, UnstableError=StandInUnstable,
+                                   CheckpointError=StandInCheckpointError)
     monkeypatch.setattr(run, "core", lambda: module)
     yield StandInSimulation
     StandInSimulation.fail_at = None

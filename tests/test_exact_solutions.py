@@ -29,6 +29,13 @@ A_AL = AL["k"] / (AL["rho"] * AL["cp"])
 
 PDE_BOUND = 1e-3  # residual / size of the terms, as the brief asks (observed ~1e-6 or better)
 
+# Regression bounds (issue #15): next to the brief's bound each residual and tolerance is also held
+# to a few times (about 4x; 10x to 100x where the value is rounding) the value measured on
+# 2026-12-20, given in the comments, so that a change making it ten times worse fails. Measured
+# with this module's own functions in a Python script (the residual or relative difference of each
+# assertion, printed); `python -m pytest tests/test_exact_solutions.py -q` checks them. The PDE
+# residuals are those of the finite differences (truncation and rounding), not of the solutions.
+
 
 def d1(f, x, h):
     return (f(x + h) - f(x - h)) / (2.0 * h)
@@ -65,7 +72,10 @@ def test_couette_pde(t):
     u = lambda yy, tt=t: exact.couette_startup(yy, tt, **V1)
     u_t = d1(lambda tt: exact.couette_startup(y, tt, **V1), t, 1e-3 * t)
     u_yy = d2(u, y, 1e-3 * L)
-    assert rel_residual(u_t - nu * u_yy, u_t, nu * u_yy) < PDE_BOUND
+    r = rel_residual(u_t - nu * u_yy, u_t, nu * u_yy)
+    assert r < PDE_BOUND
+    # measured 9.9e-6, 2.3e-6, 1.4e-6
+    assert r < {0.01: 4e-5, 0.05: 1e-5, 0.1: 6e-6}[t], r
 
 
 @pytest.mark.parametrize("t", [1e-4, 0.01, 0.1, 1.0, np.inf])
@@ -85,7 +95,7 @@ def test_couette_initial_and_steady():
     np.testing.assert_allclose(exact.couette_startup(y, np.inf, **V1), V0 * y / L, rtol=0, atol=1e-15 * V0)
     # t = 1 s of the spec: first mode exp(-pi^2) = 5e-5 of V0 left
     u1 = exact.couette_startup(y, 1.0, **V1)
-    assert np.max(np.abs(u1 - V0 * y / L)) < 4e-5 * V0
+    assert np.max(np.abs(u1 - V0 * y / L)) < 4e-5 * V0  # measured 3.29e-5 (the mode's share)
     assert np.max(np.abs(exact.couette_startup(y, 5.0, **V1) - V0 * y / L)) < 1e-18
 
 
@@ -113,7 +123,9 @@ def test_poiseuille_pde(t):
     u_t = d1(lambda tt: exact.poiseuille_startup(y, tt, **V2), t, 1e-3 * t)
     u_yy = d2(lambda yy: exact.poiseuille_startup(yy, t, **V2), y, 1e-3 * L)
     res = u_t - nu * u_yy - F
-    assert rel_residual(res, u_t, nu * u_yy, np.full_like(y, F)) < PDE_BOUND
+    r = rel_residual(res, u_t, nu * u_yy, np.full_like(y, F))
+    assert r < PDE_BOUND
+    assert r < {0.01: 8e-6, 0.05: 2.5e-6, 0.1: 2e-6}[t], r  # measured 2.1e-6, 6.2e-7, 4.7e-7
 
 
 def test_poiseuille_initial_walls_steady():
@@ -123,6 +135,8 @@ def test_poiseuille_initial_walls_steady():
     assert umax * L / nu == pytest.approx(2.5e-2, rel=1e-12)  # and Re
     y = np.linspace(0, 1, 41) * L
     assert np.max(np.abs(exact.poiseuille_startup(y, 0.0, **V2))) < 1e-5 * umax
+    # measured 1.02e-7 of u_max (the truncated series at t = 0)
+    assert np.max(np.abs(exact.poiseuille_startup(y, 0.0, **V2))) < 4e-7 * umax
     for t in (0.01, 0.1, 1.0, np.inf):
         assert abs(exact.poiseuille_startup(0.0, t, **V2)) < 1e-13 * umax
         assert abs(exact.poiseuille_startup(L, t, **V2)) < 1e-13 * umax
@@ -132,6 +146,7 @@ def test_poiseuille_initial_walls_steady():
     # steady parabola: nu u'' = -F
     u_yy = d2(lambda yy: exact.poiseuille_startup(yy, np.inf, **V2), y[1:-1], 1e-2 * L)
     np.testing.assert_allclose(nu * u_yy, -F, rtol=1e-8)
+    np.testing.assert_allclose(nu * u_yy, -F, rtol=1e-11)  # measured 5.4e-13
 
 
 # ------------------------------------------------------------------------------------------ V3
@@ -152,6 +167,8 @@ def test_power_law_poiseuille(n):
     du = d1(u, y, 1e-5 * H)
     tau = K * np.abs(du) ** (n - 1.0) * du
     np.testing.assert_allclose(tau, -G * y, rtol=1e-6)
+    # measured 1.7e-9, 3.6e-11 and 5.5e-10 for n = 0.5, 1, 1.5
+    np.testing.assert_allclose(tau, -G * y, rtol={0.5: 7e-9, 1.0: 2e-10, 1.5: 2.5e-9}[n])
     if n == 1.0:
         np.testing.assert_allclose(u(y), G * (H**2 - y**2) / (2 * K), rtol=1e-13)
 
@@ -177,6 +194,7 @@ def test_taylor_couette_ode_and_walls():
     upp, up, u0 = d2(u, r, h), d1(u, r, h), u(r)
     res = upp + up / r - u0 / r**2
     assert rel_residual(res, upp, up / r, u0 / r**2) < 1e-6
+    assert rel_residual(res, upp, up / r, u0 / r**2) < 4e-8  # measured 8.9e-9
 
 
 def test_taylor_couette_torque():
@@ -187,6 +205,7 @@ def test_taylor_couette_torque():
         dw = d1(lambda rr: exact.taylor_couette(rr, **V4) / rr, r, 1e-5 * r)
         T_num = -2 * np.pi * r**3 * MU * dw  # -2 pi r^2 tau_r_theta, tau = mu r d(u/r)/dr
         assert T_num == pytest.approx(T, rel=1e-7)
+        assert T_num == pytest.approx(T, rel=1e-9)  # measured 2.1e-10 at most
     # the spec's sensitivity: about 0.85 % per 0.01 mm of R1
     dT = exact.taylor_couette_torque(MU, R1 + 1e-5, R2, W) / T - 1
     assert dT == pytest.approx(0.0085, abs=0.0003)
@@ -204,6 +223,9 @@ def test_variable_mu_quadrature_matches_closed_form():
     uc, Tc = exact.taylor_couette_inverse_square_mu(r, R1, R2, W, MU)
     assert Tq == pytest.approx(Tc, rel=1e-8)
     assert np.max(np.abs(uq - uc)) < 1e-8 * W * R1
+    # measured 4.4e-16 and 1.1e-15 of W R1: rounding
+    assert Tq == pytest.approx(Tc, rel=1e-13)
+    assert np.max(np.abs(uq - uc)) < 1e-13 * W * R1
     assert Tc == pytest.approx(2 * np.pi * W * MU * R1**2 / np.log(R2 / R1), rel=1e-15)
 
 
@@ -216,10 +238,12 @@ def test_variable_mu_closed_form_is_a_solution():
     r = np.linspace(R1, R2, 21)[1:-1]
     dw = d1(lambda rr: uc(rr) / rr, r, 1e-5 * r)
     np.testing.assert_allclose(-2 * np.pi * r**3 * _mu_inv_sq(r) * dw, T, rtol=1e-7)
+    np.testing.assert_allclose(-2 * np.pi * r**3 * _mu_inv_sq(r) * dw, T, rtol=2e-10)  # 5.0e-11
     # the full azimuthal momentum balance d/dr (r^2 tau) = 0 follows; check it directly too
     tau = lambda rr: _mu_inv_sq(rr) * rr * d1(lambda s: uc(s) / s, rr, 1e-5 * rr)
     g = d1(lambda rr: rr**2 * tau(rr), r, 1e-3 * r)
     assert np.max(np.abs(g)) < 1e-5 * np.max(np.abs(2 * r * tau(r)))
+    assert np.max(np.abs(g)) < 2.5e-8 * np.max(np.abs(2 * r * tau(r)))  # measured 6.2e-9
 
 
 def test_variable_mu_reduces_to_constant_mu():
@@ -228,6 +252,9 @@ def test_variable_mu_reduces_to_constant_mu():
     uq, Tq = exact.taylor_couette_variable_mu(r, R1, R2, W, lambda s: MU)
     np.testing.assert_allclose(uq, exact.taylor_couette(r, **V4), rtol=0, atol=1e-8 * W * R1)
     assert Tq == pytest.approx(exact.taylor_couette_torque(MU, **V4), rel=1e-8)
+    # measured 3.6e-16 of W R1 and 3.3e-16: rounding
+    np.testing.assert_allclose(uq, exact.taylor_couette(r, **V4), rtol=0, atol=1e-13 * W * R1)
+    assert Tq == pytest.approx(exact.taylor_couette_torque(MU, **V4), rel=1e-13)
 
 
 def test_variable_mu_general_profile():
@@ -240,6 +267,7 @@ def test_variable_mu_general_profile():
     wfun = lambda rr: exact.taylor_couette_variable_mu(rr, R1, R2, W, mu)[0] / rr
     dw = d1(wfun, ri, 1e-5 * ri)
     np.testing.assert_allclose(-2 * np.pi * ri**3 * mu(ri) * dw, T, rtol=1e-6)
+    np.testing.assert_allclose(-2 * np.pi * ri**3 * mu(ri) * dw, T, rtol=8e-10)  # measured 1.8e-10
     # order of the radii does not matter; scalar in, scalar out
     u_s, T_s = exact.taylor_couette_variable_mu(r[::-1], R1, R2, W, mu)
     np.testing.assert_allclose(u_s[::-1], u, rtol=1e-12, atol=1e-16)
@@ -262,7 +290,10 @@ def test_gaussian_pulse_pde(t):
     h = 1e-3 * s
     T_t = d1(lambda tt: f(X, Y, tt), t, 1e-3 * t)
     lap = d2(lambda xx: f(xx, Y, t), X, h) + d2(lambda yy: f(X, yy, t), Y, h)
-    assert rel_residual(T_t - A_AL * lap, T_t, A_AL * lap) < PDE_BOUND
+    r = rel_residual(T_t - A_AL * lap, T_t, A_AL * lap)
+    assert r < PDE_BOUND
+    # measured 5.3e-7, 7.4e-7, 1.1e-6 at t / T_S = 0.25, 1, 4
+    assert r < {0.25: 2.5e-6, 1.0: 3e-6, 4.0: 5e-6}[round(t / T_S, 2)], r
 
 
 def test_gaussian_pulse_initial_and_energy():
@@ -271,6 +302,7 @@ def test_gaussian_pulse_initial_and_energy():
     for t in (0.0, T_S, 10 * T_S):
         E = integrate.quad(lambda rr: 2 * np.pi * rr * exact.gaussian_pulse(rr, t, T0, S0, A_AL), 0, np.inf, epsrel=1e-12)[0]
         assert E == pytest.approx(np.pi * S0**2 * T0, rel=1e-9)
+        assert E == pytest.approx(np.pi * S0**2 * T0, rel=1e-13)  # measured 5.1e-15 at most
     assert exact.gaussian_pulse(0.0, np.inf, T0, S0, A_AL) == 0.0
 
 
@@ -287,7 +319,9 @@ def test_square_cooling_pde(tau):
     h = 2e-4 * LSQ
     T_t = d1(lambda tt: f(X, Y, tt), t, 1e-3 * t)
     lap = d2(lambda xx: f(xx, Y, t), X, h) + d2(lambda yy: f(X, yy, t), Y, h)
-    assert rel_residual(T_t - A_AL * lap, T_t, A_AL * lap) < PDE_BOUND
+    r = rel_residual(T_t - A_AL * lap, T_t, A_AL * lap)
+    assert r < PDE_BOUND
+    assert r < {0.01: 3e-6, 0.05: 1e-6, 0.1: 2.5e-6}[tau], r  # measured 7.5e-7, 2.5e-7, 6.6e-7
 
 
 def test_square_cooling_walls_initial_steady_symmetry():
@@ -304,6 +338,7 @@ def test_square_cooling_walls_initial_steady_symmetry():
     X, Y = np.meshgrid(gi, gi)
     T_init = exact.square_cooling(X, Y, 2e-4 * LSQ**2 / A_AL, LSQ, T0, A_AL)
     assert np.max(np.abs(T_init - T0)) < 1e-8 * T0
+    assert np.max(np.abs(T_init - T0)) < 1e-13 * T0  # measured 1.7e-15: rounding
     assert np.max(np.abs(exact.square_cooling(X, Y, np.inf, LSQ, T0, A_AL))) == 0.0
 
 
@@ -346,7 +381,9 @@ def test_bimaterial_pde_each_side(t):
         x = sign * np.linspace(0.1, 3.0, 15) * ell
         T_t = d1(lambda tt: exact.bimaterial_contact(x, tt, **BI), t, 1e-3 * t)
         T_xx = d2(lambda xx: exact.bimaterial_contact(xx, t, **BI), x, 1e-3 * ell)
-        assert rel_residual(T_t - a * T_xx, T_t, a * T_xx) < PDE_BOUND
+        r = rel_residual(T_t - a * T_xx, T_t, a * T_xx)
+        assert r < PDE_BOUND
+        assert r < 2e-6, r  # measured 4.9e-7 on each side at each time
 
 
 @pytest.mark.parametrize("t", [0.1, 1.0, 10.0])
@@ -357,8 +394,11 @@ def test_bimaterial_flux_continuity(t):
     Tx_minus = (3 * f(0.0) - 4 * f(-h) + f(-2 * h)) / (2 * h)
     Tx_plus = (-3 * f(0.0) + 4 * f(h) - f(2 * h)) / (2 * h)
     assert BI["k1"] * Tx_minus == pytest.approx(BI["k2"] * Tx_plus, rel=1e-6)
+    assert BI["k1"] * Tx_minus == pytest.approx(BI["k2"] * Tx_plus, rel=5e-9)  # measured 1.3e-9
     Ti = exact.bimaterial_interface_temperature(**BI)
     assert BI["k2"] * Tx_plus == pytest.approx(BI["k2"] * (20 - Ti) / np.sqrt(np.pi * A2 * t), rel=1e-6)
+    flux = BI["k2"] * (20 - Ti) / np.sqrt(np.pi * A2 * t)
+    assert BI["k2"] * Tx_plus == pytest.approx(flux, rel=7e-9)  # measured 1.7e-9
     # continuity of T
     assert f(-1e-12) == pytest.approx(f(1e-12), rel=1e-9)
 
@@ -400,7 +440,9 @@ def test_robin_slab_pde(tau):
     x = np.linspace(0.05, 0.95, 19) * L
     T_t = d1(lambda tt: exact.robin_slab(x, tt, **RB), t, 1e-3 * t)
     T_xx = d2(lambda xx: exact.robin_slab(xx, t, **RB), x, 1e-3 * L)
-    assert rel_residual(T_t - a * T_xx, T_t, a * T_xx) < PDE_BOUND
+    r = rel_residual(T_t - a * T_xx, T_t, a * T_xx)
+    assert r < PDE_BOUND
+    assert r < {0.01: 1.5e-5, 0.1: 3e-6, 0.5: 5e-7}[tau], r  # measured 4.2e-6, 7.3e-7, 1.1e-7
 
 
 @pytest.mark.parametrize("tau", [0.01, 0.1, 0.5, 2.0])
@@ -414,6 +456,9 @@ def test_robin_slab_boundary_conditions(tau):
     flux_scale = h * (f(L) - RB["T_inf"])
     assert abs(k * Tx0) < 1e-6 * abs(flux_scale)
     assert -k * TxL == pytest.approx(flux_scale, rel=1e-6)
+    # measured 1.3e-11 at most (rounding) and 1.3e-8 (tau = 0.01) to 1.9e-9 (tau >= 0.5)
+    assert abs(k * Tx0) < 2e-10 * abs(flux_scale)
+    assert -k * TxL == pytest.approx(flux_scale, rel={0.01: 5e-8, 0.1: 1.5e-8}.get(tau, 8e-9))
 
 
 def test_robin_slab_initial_and_steady():
@@ -421,6 +466,8 @@ def test_robin_slab_initial_and_steady():
     x = np.linspace(0.0, 0.8, 17) * L
     T_init = exact.robin_slab(x, 2e-4 * L**2 / a, **RB)
     assert np.max(np.abs(T_init - RB["T_init"])) < 1e-8 * (RB["T_init"] - RB["T_inf"])
+    # measured 2.3e-15: rounding
+    assert np.max(np.abs(T_init - RB["T_init"])) < 1e-13 * (RB["T_init"] - RB["T_inf"])
     np.testing.assert_allclose(exact.robin_slab(x, np.inf, **RB), RB["T_inf"], rtol=1e-15)
     np.testing.assert_allclose(exact.robin_slab(x, 1.0, **dict(RB, h=0.0)), RB["T_init"])
     # late times: one mode, decaying at lambda_1^2 a/L^2
@@ -428,6 +475,7 @@ def test_robin_slab_initial_and_steady():
     t1, t2 = 2.0 * L**2 / a, 3.0 * L**2 / a
     th = lambda tt: exact.robin_slab(0.3 * L, tt, **RB) - RB["T_inf"]
     assert np.log(th(t1) / th(t2)) == pytest.approx(lam1**2, rel=1e-7)
+    assert np.log(th(t1) / th(t2)) == pytest.approx(lam1**2, rel=3e-10)  # measured 5.7e-11
 
 
 # ------------------------------------------------------------------------------------------ V6
@@ -471,7 +519,10 @@ def test_rosenthal_moving_frame_pde():
     res = A_AL * lap + RO["v"] * T_xi - m * theta
     for i in range(rr.shape[1]):  # relative at each radius (the field spans decades)
         col = slice(None), i
-        assert rel_residual(res[col], A_AL * lap[col], RO["v"] * T_xi[col], m * theta[col]) < PDE_BOUND
+        r = rel_residual(res[col], A_AL * lap[col], RO["v"] * T_xi[col], m * theta[col])
+        assert r < PDE_BOUND
+        # measured 2.0e-4, 2.4e-5, 3.6e-6, 7.4e-7, 2.3e-7 at r = 2, 4, 8, 16, 30 mm
+        assert r < (8e-4, 1e-4, 1.5e-5, 3e-6, 1e-6)[i], (rr[0, i], r)
 
 
 def _conducted_out(rho, n_theta=256):
@@ -487,6 +538,8 @@ def test_rosenthal_flux_near_source():
     for rho in (1e-6, 1e-5):
         Q, _ = _conducted_out(rho)
         assert Q == pytest.approx(RO["q"] / RO["d"], rel=1e-3)
+        # measured 4.5e-8 and 3.5e-6 (the circle's finite radius)
+        assert Q == pytest.approx(RO["q"] / RO["d"], rel={1e-6: 2e-7, 1e-5: 1.5e-5}[rho])
 
 
 @pytest.mark.parametrize("rho", [1e-3, 5e-3, 20e-3])
@@ -498,6 +551,9 @@ def test_rosenthal_energy_balance(rho):
     inside = integrate.quad(ring, 0.0, rho, epsabs=0, epsrel=1e-11, limit=200)[0]
     Q_loss = 2 * RO["h_s"] / RO["d"] * inside
     assert Q_cond + Q_adv + Q_loss == pytest.approx(RO["q"] / RO["d"], rel=1e-6)
+    # measured 9.7e-11, 5.0e-11, 3.9e-11
+    rel = {1e-3: 4e-10, 5e-3: 2e-10, 20e-3: 1.6e-10}[rho]
+    assert Q_cond + Q_adv + Q_loss == pytest.approx(RO["q"] / RO["d"], rel=rel)
     if rho >= 5e-3:
         assert Q_loss > 0.02 * RO["q"] / RO["d"]  # the balance is not conduction alone
 

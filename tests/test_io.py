@@ -20,6 +20,7 @@ from stirsph import io as sio
 from stirsph import run as R
 from stirsph.case import load_case, resolve_case
 from stirsph.cli import main
+from stirsph.compare import compare_runs
 
 
 def leftovers(folder):
@@ -125,12 +126,24 @@ def test_pvd_escapes_file_names(tmp_path):
     assert sio.read_pvd(tmp_path / "a.pvd") == [(0.0, 'odd "name" & <x>.vtu')]
 
 
-def test_checkpoint_pair(tmp_path):
+def test_checkpoint_file_and_its_readable_header(tmp_path):
     sio.write_checkpoint(tmp_path, b"\x00state", {"time_s": 1.5, "steps": 10})
-    state, info = sio.read_checkpoint(tmp_path)
-    assert state == b"\x00state" and info == {"time_s": 1.5, "steps": 10}
+    assert sio.read_checkpoint(tmp_path) == b"\x00state"
+    assert json.loads((tmp_path / "checkpoint.json").read_text()) == {"time_s": 1.5, "steps": 10}
     with pytest.raises(FileNotFoundError):
         sio.read_checkpoint(tmp_path / "none")
+
+
+def test_stale_temporaries_of_a_killed_write_are_removed(tmp_path):
+    """The temporary files an atomic write leaves when killed before its rename go; the run's
+    own files stay."""
+    (tmp_path / "vtu").mkdir()
+    stale = [tmp_path / ".timeseries.csv.k2j3.tmp", tmp_path / "vtu" / ".work_000001.vtu.x1.vtu"]
+    kept = [tmp_path / "timeseries.csv", tmp_path / "vtu" / "work_000001.vtu"]
+    for p in stale + kept:
+        p.write_text("x")
+    assert sorted(sio.remove_stale_temporaries(tmp_path)) == sorted(stale)
+    assert all(p.exists() for p in kept) and not any(p.exists() for p in stale)
 
 
 # ---- the event schedule ----------------------------------------------------------------------
@@ -313,13 +326,6 @@ class Interrupting:
         return self._sim.advance(t_target, max_wall_s)
 
 
-def read_numbers(path):
-    header, rows = sio.read_csv(path)
-    numeric = [i for i, c in enumerate(rows[0]) if c == "" or c.lstrip("-")[:1].isdigit()]
-    return [header[i] for i in numeric], np.array([[sio.cell_float(r[i]) for i in numeric]
-                                                    for r in rows])
-
-
 def test_real_core_run_interrupt_and_resume(tmp_path, monkeypatch, write_case):
     core = pytest.importorskip("stirsph._core")
     path = write_case(TINY_CASE, "tiny")
@@ -337,17 +343,8 @@ def test_real_core_run_interrupt_and_resume(tmp_path, monkeypatch, write_case):
     assert main(["run", str(path), "--out", str(parts), "--quiet"]) == 130
     monkeypatch.undo()
     assert main(["resume", str(parts), "--quiet"]) == 0
-    for name in ("timeseries.csv", "line_A-A.csv"):
-        (h1, a), (h2, b) = read_numbers(whole / name), read_numbers(parts / name)
-        assert h1 == h2 and a.shape == b.shape, name
-        # Restoring is exact to rounding only (the checkpoint is JSON; serde_json parses floats
-        # to within an ulp or so), and columns such as a gauge pressure or the energy mismatch
-        # are small differences of large numbers: compare against each column's scale.
-        tol = 1e-6 * np.nanmax(np.abs(a), axis=0)
-        if "energy_mismatch" in h1:  # a relative error of order 1e-10: rounding-level noise
-            tol[h1.index("energy_mismatch")] = 1e-12
-        np.testing.assert_array_less(np.nan_to_num(np.abs(b - a)), np.broadcast_to(tol + 1e-300,
-                                     a.shape), err_msg=name)
-        np.testing.assert_array_equal(np.isnan(a), np.isnan(b), err_msg=name)
+    # The checkpoint holds the whole state exactly (binary): the resumed run's results are the
+    # uninterrupted run's, bit for bit (time series, line, VTU frames, figures, summary).
+    assert compare_runs(whole, parts) == []
     a, b = (json.loads((d / "summary.json").read_text()) for d in (whole, parts))
     assert a["steps"] == b["steps"]

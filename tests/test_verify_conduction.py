@@ -12,6 +12,17 @@ from stirsph.verify.registry import by_name  # noqa: E402
 
 REDUCED: list[str] = []  # the default resolution (see the module docstring)
 
+# Regression bounds (issue #15), at about 3x the value measured on 2026-12-20 (the run of this
+# test, runner.run_one in a Python script, metrics printed; `python -m pytest
+# tests/test_verify_conduction.py -q` checks them), where that is below the suite's 1%: measured
+# V5a l2_t0.05 0.146%, V5b l2_t0.01 0.229% and l2_t0.05 0.220%, V5c interface_t0.1 0.133%, V5d
+# l2_t0.2 0.229%. The others (V5a l2_t0.01 0.59%, V5c l2 0.56% and 0.58%, V5d l2_t1 0.56%) are
+# within 2x of the suite's bound, which is their regression bound.
+REGRESSION = {("conduction-gaussian", "l2_t0.05"): 0.005,
+              ("conduction-square", "l2_t0.01"): 0.007, ("conduction-square", "l2_t0.05"): 0.007,
+              ("conduction-bimaterial", "interface_t0.1"): 0.005,
+              ("conduction-robin", "l2_t0.2"): 0.007}
+
 
 @pytest.mark.parametrize("name", ["conduction-gaussian", "conduction-square",
                                   "conduction-bimaterial", "conduction-robin"])
@@ -23,6 +34,8 @@ def test_v5_conduction_within_bounds(name, tmp_path):
     for key, m in metrics.items():
         assert m.bound == 0.01
         assert m.value < 0.01, f"{name} {key}: {m.value:.4g} (bound 0.01): {m.description}"
+        bound = REGRESSION.get((name, key), m.bound)
+        assert m.value < bound, f"{name} {key}: {m.value:.4g} (regression bound {bound:g})"
 
 
 def test_fixed_walls_count_the_heat_they_take_as_loss(tmp_path):
@@ -42,3 +55,4 @@ def test_fixed_walls_count_the_heat_they_take_as_loss(tmp_path):
     initial = 2780.0 * 875.0 * 1e-4 * 100.0  # stored heat of the 10 mm square at 100 C (J/m)
     assert 0.3 * initial < loss < initial
     assert abs(stored + loss) / loss < 1e-9
+    assert abs(stored + loss) / loss < 1e-14  # measured 6.1e-16 (2026-12-20): rounding

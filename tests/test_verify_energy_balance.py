@@ -29,16 +29,21 @@ def test_v8_ledger_closes(v8):
     m = v8["mismatch"]
     assert m.bound == 0.01
     assert m.value < 0.01, f"mismatch: {m.value:.4g} (bound 0.01): {m.description}"
+    # Regression bound (issue #15): measured 3.2e-15 on 2026-12-20 (this run, runner.run_one in a
+    # Python script; `python -m pytest tests/test_verify_energy_balance.py -q`): rounding.
+    assert m.value < 1e-13, f"mismatch: {m.value:.4g} (regression bound 1e-13)"
 
 
 def test_v8_heat_is_beta_times_work(v8):
     """Measured 1.6e-5 at this size (raw heat / (beta x work) 1.0085), 4e-6 at the default: with
     the kinetic and the elastic energy taken out the balance is an identity of the pair forces up
     to the time integration (0.0039 here before the elastic energy was counted). Asserted at 1e-3,
-    a tenth of the suite's bound."""
+    a tenth of the suite's bound, and at 6e-5, about 4x the 1.65e-5 measured on 2026-12-20 (this
+    run, runner.run_one in a Python script), as a regression bound (issue #15)."""
     m = v8["heat_vs_beta_work"]
     assert m.bound == 0.01
     assert m.value < 1e-3, f"heat_vs_beta_work: {m.value:.4g} (bound 1e-3 here): {m.description}"
+    assert m.value < 6e-5, f"heat_vs_beta_work: {m.value:.4g} (regression bound 6e-5)"
 
 
 def test_batch_standard_error_of_the_ratio():
@@ -70,5 +75,10 @@ def test_batch_standard_error_of_the_ratio():
     assert abs(se / expected - 1.0) < 1e-9, (se, expected)
     _, ratio, _ = second_half_ratio(ts, beta)
     assert abs(ratio - 1.0) < 1e-3
+    # Regression bounds (issue #15), measured 2026-12-20 (this computation in a Python script):
+    # se / expected - 1 = 7.8e-14 (rounding), ratio - 1 = 3.5e-7, constant ratio's se 3.3e-16.
+    assert abs(se / expected - 1.0) < 1e-12, (se, expected)
+    assert abs(ratio - 1.0) < 1.5e-6, ratio
     ts["heat_J_per_m"] = beta * np.cumsum(d_avail)
     assert batch_standard_error(ts, beta, n) < 1e-12
+    assert batch_standard_error(ts, beta, n) < 1e-14

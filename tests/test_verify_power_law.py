@@ -9,6 +9,10 @@ so it is not reduced. Before the strain rate saw the Morris-extrapolated wall ve
 Morris run was at 10.3%: the truncated support next to the walls underestimated gamma_dot there,
 so mu was 20% high within a support of the walls. n = 1.5 (with its floor gamma_dot_min = 1e-2 x
 the wall shear rate, see cases_power_law.py) meets the suite's bound already at 10 across.
+
+Measured on 2026-12-20 (these runs, runner.run_one in a Python script): n = 0.5 1.66%, n = 1.5
+0.66%. Both are within 3x of the suite's bound, so that bound is also the regression bound (issue
+#15): a change making either ten times worse fails it.
 """
 import pytest
 

@@ -5,6 +5,12 @@ entries' case files with ``solver.scheme = "quasi-static"``), through the verifi
 Reduced sizes: V4 and V4b at their default dx (0.25 mm) but two steps instead of 10 and 20 (the
 quasi-static answer is the one solve at t = 0; at dx = 0.375 mm V4's sampled u_theta is 2.3%,
 see test_v4_sampling_after_a_step); V8 at dx = 1.25 mm for 0.6 s instead of 1 mm for 2 s.
+
+Regression bounds (issue #15): where a measured value is more than about 5x below the suite's
+bound, it is also held to about 4x the value measured on 2026-12-20 (these runs in a Python script
+with runner.run_one and this module's helpers, values printed; `python -m pytest
+tests/test_verify_quasi_static.py -q` checks them), so that a change making it ten times worse
+fails. The values are given next to each bound.
 """
 import numpy as np
 import pytest
@@ -36,6 +42,8 @@ def test_v4_quasi_static_within_bounds(tmp_path):
     assert metrics["u_theta_l2"].bound == 0.01 and metrics["torque"].bound == 0.02
     assert metrics["u_theta_l2"].value < 0.01, metrics["u_theta_l2"].description
     assert metrics["torque"].value < 0.02, metrics["torque"].description
+    # regression: torque error 0.30% on 2026-12-20 (u_theta 0.83%: the suite's bound)
+    assert metrics["torque"].value < 0.012, metrics["torque"].description
 
 
 def test_v4b_quasi_static_within_bounds(tmp_path):
@@ -45,6 +53,8 @@ def test_v4b_quasi_static_within_bounds(tmp_path):
     assert metrics["u_theta_l2"].bound == 0.02 and metrics["torque"].bound == 0.03
     assert metrics["u_theta_l2"].value < 0.02, metrics["u_theta_l2"].description
     assert metrics["torque"].value < 0.03, metrics["torque"].description
+    # regression: torque error 0.54% on 2026-12-20 (u_theta 0.92%: the suite's bound)
+    assert metrics["torque"].value < 0.02, metrics["torque"].description
 
 
 def test_v4_sampling_after_a_step():
@@ -68,6 +78,9 @@ def test_v4_sampling_after_a_step():
     assert solved < 0.005, solved
     assert stepped > 2 * solved, (stepped, solved)
     assert abs(stepped_away / solved_away - 1) < 0.1, (stepped_away, solved_away)
+    # regression: 2026-12-20 solved 0.347%, stepped 0.830% (2.4x), away 0.314% and 0.317%
+    # (ratio - 1 = 0.0085)
+    assert abs(stepped_away / solved_away - 1) < 0.035, (stepped_away, solved_away)
 
 
 REDUCED_V8 = ["particles.dx=1.25e-3", "solver.end_time=0.6", "output.checkpoint_interval=0.6"]
@@ -90,11 +103,14 @@ def test_v8_quasi_static_ledger_closes(v8):
     m = metrics["mismatch"]
     assert m.bound == 0.01
     assert m.value < 0.01, m.description
+    # regression: 0.0 and 2.1e-15 with two builds of 2026-12-20: rounding
+    assert m.value < 1e-13, m.description
     ts = read_timeseries(run_dir)
     assert np.all(ts["kinetic_J_per_m"] == 0.0)
     # The pressure forces' part of the balance at the solves (schemes/quasi_static/pressure_work.rs;
     # the identity heat / beta - P = that part is asserted in the core's tests): present, and a
-    # small, non-zero share of the tool power (the V8-qs residual).
+    # small, non-zero share of the tool power (the V8-qs residual; 0.0023 on 2026-12-20, so the
+    # upper bound is also a regression bound).
     share = ts["pressure_power_W_per_m"][1:] / ts["power_W_per_m"][1:]
     assert np.all(np.isfinite(share)) and 1e-5 < np.mean(np.abs(share)) < 1e-2, share
     assert np.all(np.isfinite(ts["stabilisation_power_W_per_m"]))
@@ -110,6 +126,7 @@ def test_v8_quasi_static_heat_within_one_percent(v8):
     m = metrics["heat_vs_beta_work"]
     assert m.bound == 0.01
     assert m.value < 0.01, m.description
+    assert m.value < 0.0075, m.description  # regression: 0.00189 on 2026-12-20
 
 
 def first_solve_deficits(extra):
@@ -131,6 +148,8 @@ def test_v8_central_heat_is_the_operator_dissipation():
     forces carry the gauge."""
     deficits = first_solve_deficits([])
     assert all(abs(d) < 0.01 for d in deficits), deficits
+    # regression: -5.35e-4 and 3.92e-3 on 2026-12-20 (the second is within 3x of the bound)
+    assert abs(deficits[0]) < 2e-3, deficits
 
 
 def test_v8_full_stress_heat_deficit_is_resolution():

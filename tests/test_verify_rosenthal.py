@@ -18,3 +18,7 @@ def test_v6_rosenthal_within_three_percent(tmp_path):
     assert m.value < 0.03, f"V6 L2 {m.value:.4g} (bound 0.03)"
     # the source is heat generated: the ledger closes with it and the face losses
     assert abs(summary["energy_mismatch"]) < 1e-9
+    # Regression bound (issue #15): measured -5.8e-15 on 2026-12-20 (this run, runner.run_one
+    # in a Python script; `python -m pytest tests/test_verify_rosenthal.py -q`): rounding. The L2
+    # error, 2.36%, is within 1.3x of the suite's bound.
+    assert abs(summary["energy_mismatch"]) < 1e-13, summary["energy_mismatch"]

@@ -1,5 +1,7 @@
 """`stirsph verify` end to end on the cheapest case (V5d, default resolution): the run folder,
-report.md, the figure, verify.json in its contracted form, the exit code, and docs generation."""
+report.md, the figure, verify.json in its contracted form, the exit code (0 when the case meets its
+bounds, as it does at the default resolution; 4 when a bound is missed, at a coarser one), and docs
+generation."""
 import json
 
 import pytest
@@ -16,8 +18,9 @@ def test_verify_writes_reports_and_json(tmp_path):
     assert set(result) == {"conduction-robin"}
     for metric in result["conduction-robin"].values():
         assert set(metric) == {"value", "bound", "passed"}
-    passed = all(m["passed"] for m in result["conduction-robin"].values())
-    assert code == (0 if passed else 4)
+    # V5d meets its bounds at the default resolution (0.23% and 0.56%, bound 1%): exit code 0
+    assert all(m["passed"] for m in result["conduction-robin"].values()), result
+    assert code == 0
     run = out / "conduction-robin"
     for name in ("report.md", "compare.png", "timeseries.csv", "line_axis.csv", "summary.json"):
         assert (run / name).is_file(), name
@@ -28,6 +31,22 @@ def test_verify_writes_reports_and_json(tmp_path):
     body = page.read_text()
     assert "V5d" in body and "validation/conduction-robin.png" in body
     assert (docs / "validation" / "conduction-robin.png").is_file()
+
+
+def test_verify_missed_bound_exits_4(tmp_path, monkeypatch, capsys):
+    """The same case at twice the spacing misses its t = 1 s bound (the edge model is first order:
+    1.2% at dx = 0.5 mm, 2026-12-20): `stirsph verify` says so and exits with 4."""
+    from stirsph.verify.registry import by_name
+
+    vc = by_name("conduction-robin")
+    monkeypatch.setattr(vc, "overrides", tuple(vc.overrides) + ("particles.dx=5e-4",))
+    out = tmp_path / "verify"
+    code = main(["verify", "conduction-robin", "--out", str(out)])
+    metrics = json.loads((out / "verify.json").read_text())["conduction-robin"]
+    assert metrics["l2_t1"]["passed"] is False and metrics["l2_t1"]["value"] > 0.01, metrics
+    assert metrics["l2_t0.2"]["passed"] is True, metrics
+    assert code == 4
+    assert "some bounds FAILED" in capsys.readouterr().out
 
 
 def test_verify_unknown_case_is_a_usage_error(tmp_path):

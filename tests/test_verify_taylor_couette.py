@@ -33,16 +33,20 @@ def v4(tmp_path_factory):
 
 
 def test_v4_u_theta_within_one_percent(v4):
+    # measured 0.81% on 2026-12-20: the suite's bound is the regression bound (issue #15)
     m = v4[1]["u_theta_l2"]
     assert m.bound == 0.01
     assert m.value < 0.01, f"u_theta L2 {m.value:.4g} (bound 0.01)"
 
 
 def test_v4_torque_within_two_percent(v4):
-    """Tool-frame loads (measured 0.03% at this resolution, 0.18% at the default)."""
+    """Tool-frame loads (measured 0.03% at this resolution, 0.18% at the default, when the test
+    was written; 0.36% at this resolution on 2026-12-20, this run in a Python script with
+    runner.run_one). Regression bound (issue #15): 1.2%, about 3.4x the value of 2026-12-20."""
     m = v4[1]["torque"]
     assert m.bound == 0.02
     assert m.value < 0.02, m.description
+    assert m.value < 0.012, f"torque error {m.value:.4g} (regression bound 0.012)"
 
 
 def test_v4_power_is_torque_times_omega(v4):
@@ -64,7 +68,9 @@ def variable_mu(tmp_path_factory):
 
 def test_v4b_within_bounds(variable_mu):
     """V4b at 15 particles across with the case's full-stress form: the suite's bounds (measured
-    u_theta 1.0%, torque +2.5% at this resolution; 0.23% and +1.5% at the default)."""
+    u_theta 1.0%, torque +2.5% at this resolution; 0.23% and +1.5% at the default; 0.88% and
+    1.87% on 2026-12-20, within 2.3x of the bounds, which are therefore also the regression
+    bounds, issue #15)."""
     _, metrics = variable_mu
     assert metrics["u_theta_l2"].bound == 0.02 and metrics["torque"].bound == 0.03
     assert metrics["u_theta_l2"].value < 0.02, metrics["u_theta_l2"].description
@@ -84,5 +90,5 @@ def test_v4b_morris_form_follows_the_laplacian_solution(tmp_path):
     r, u = cols["x_m"], cols["vy_m_s"]
     inside = (r > R1 * 1.0001) & (r < R2 * 0.9999)
     err = rel_l2(u[inside], laplacian_form_u(r[inside], R1, R2, W))
-    assert err < 0.04, err
+    assert err < 0.04, err  # measured 2.4% on 2026-12-20 (1.7x)
     assert metrics["u_theta_l2"].value > 0.2, metrics["u_theta_l2"].description

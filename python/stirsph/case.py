@@ -791,10 +791,15 @@ def core_json(case: dict) -> str:
     return json.dumps({k: v for k, v in case.items() if k != "output"}, allow_nan=False)
 
 
-def resolved_toml(case: dict, version: str, source: str | Path | None = None) -> str:
+def resolved_toml(case: dict, version: str, source: str | Path | None = None,
+                  build: str | None = None, threads: int | None = None) -> str:
     """The resolved case as TOML (case.resolved.toml), headed by comments naming the code version
-    and the file it was resolved from; ``stirsph run`` accepts it as a case file."""
-    head = [f"# stirsph {version}"]
+    (and the core's build and thread count: what repeats the run bit for bit) and the file it
+    was resolved from; ``stirsph run`` accepts it as a case file."""
+    head = [f"# stirsph {version}" + (f", core build {build}" if build else "")]
+    if threads is not None:
+        head.append(f"# ran on {threads} threads: RAYON_NUM_THREADS={threads} repeats it bit for bit "
+                    "(with the same build)")
     if source is not None:
         head.append(f"# resolved from {source}")
     head.append("# every key resolved: defaults, material library entry, case file, --set")

@@ -2,12 +2,14 @@
 
     stirsph run CASE.toml [--out DIR] [--set section.key=value ...] [--dry-run] [--quiet]
     stirsph resume RUN_DIR [--quiet]
+    stirsph compare RUN_A RUN_B
     stirsph materials
     stirsph verify [NAME ...] [--fine] [--out DIR] [--no-run] [--docs]
 
 Exit codes: 0 done; 1 internal error (such as a core that is not built); 2 bad input or usage
 (the message on stderr, no traceback); 3 unstable or not converged (the diagnosis on stderr,
-the last good checkpoint kept); 4 ``stirsph verify`` with a bound missed; 130 after SIGINT and
+the last good checkpoint kept); 4 ``stirsph verify`` with a bound missed; 5 ``stirsph compare``
+found a difference; 130 after SIGINT and
 143 after SIGTERM (the outputs written so far stay valid, and ``stirsph resume`` continues).
 """
 
@@ -23,6 +25,8 @@ from .case import CaseError, load_case, resolved_toml
 EXIT_OK, EXIT_INTERNAL, EXIT_USAGE, EXIT_UNSTABLE = 0, 1, 2, 3
 #: ``stirsph verify``: some bound was missed.
 EXIT_VERIFY_FAILED = 4
+#: ``stirsph compare``: the two runs' results differ.
+EXIT_DIFFERENT = 5
 
 
 def _err(message: str) -> None:
@@ -53,6 +57,14 @@ def build_parser() -> argparse.ArgumentParser:
     resume.add_argument("run_dir", metavar="RUN_DIR", type=Path, help="the run folder")
     resume.add_argument("--quiet", action="store_true", help="no progress bar, no summary line")
     resume.set_defaults(func=cmd_resume)
+
+    comp = sub.add_parser("compare", help="compare two run folders bit for bit",
+                          description="Compare the results of two run folders bit for bit "
+                          "(time series, lines, VTU frames, figures, summary less its wall times); "
+                          "exit code 0 when equal, 5 when they differ.")
+    comp.add_argument("run_a", metavar="RUN_A", type=Path, help="a run folder")
+    comp.add_argument("run_b", metavar="RUN_B", type=Path, help="another run folder")
+    comp.set_defaults(func=cmd_compare)
 
     mats = sub.add_parser("materials", help="list the material library with its sources",
                           description="List the material library with its sources.")
@@ -122,6 +134,21 @@ def cmd_resume(args: argparse.Namespace) -> int:
 
     summary = resume(args.run_dir, progress=not args.quiet)
     return _report(summary, args.run_dir, args.quiet)
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    """``stirsph compare``: every difference of the two runs' results, one a line."""
+    from .compare import compare_runs
+
+    for d in (args.run_a, args.run_b):
+        if not (d / "case.resolved.toml").is_file():
+            raise CaseError(f"{d}: not a run folder (no case.resolved.toml)")
+    diffs = compare_runs(args.run_a, args.run_b)
+    for line in diffs:
+        print(line)
+    print(f"{args.run_a} and {args.run_b}: "
+          + ("bitwise equal results" if not diffs else f"{len(diffs)} differences"))
+    return EXIT_DIFFERENT if diffs else EXIT_OK
 
 
 def cmd_materials(args: argparse.Namespace) -> int:

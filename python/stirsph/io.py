@@ -225,21 +225,32 @@ class VtuSeries:
 # --------------------------------------------------------------------------------------------
 
 
-def write_checkpoint(run_dir: str | Path, state: bytes, info: Mapping[str, Any]) -> None:
-    """Writes ``checkpoint.bin`` (the core's state) and then ``checkpoint.json`` (``info``: time,
-    steps, ...), each atomically; a run killed between the two keeps a valid pair of files, the
-    state being the newer (the driver reads the time from the restored state)."""
+def write_checkpoint(run_dir: str | Path, state: bytes, header: Mapping[str, Any]) -> None:
+    """Writes ``checkpoint.bin`` (the core's checkpoint: state, caches and the driver's record,
+    all in one file) atomically, then ``checkpoint.json``, a readable copy of ``header`` (time,
+    steps, format, build) that nothing reads back."""
     run_dir = Path(run_dir)
     atomic_write_bytes(run_dir / CHECKPOINT_BIN, state)
-    write_json(run_dir / CHECKPOINT_JSON, info)
+    write_json(run_dir / CHECKPOINT_JSON, header)
 
 
-def read_checkpoint(run_dir: str | Path) -> tuple[bytes, dict]:
-    """The state bytes and the info of a run folder's checkpoint; FileNotFoundError if none."""
+def read_checkpoint(run_dir: str | Path) -> bytes:
+    """The bytes of a run folder's checkpoint; FileNotFoundError if none."""
+    return (Path(run_dir) / CHECKPOINT_BIN).read_bytes()
+
+
+def remove_stale_temporaries(run_dir: str | Path) -> list[Path]:
+    """Removes the temporary files of atomic writes that a killed run left (``.NAME.XXXX.tmp``,
+    ``.NAME.XXXX.vtu`` etc. next to their targets, see :func:`_atomic_via`) in the run folder
+    and its ``vtu/`` and ``figures/``; returns them."""
     run_dir = Path(run_dir)
-    state = (run_dir / CHECKPOINT_BIN).read_bytes()
-    try:
-        info = json.loads((run_dir / CHECKPOINT_JSON).read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        info = {}
-    return state, info
+    removed = []
+    for folder in (run_dir, run_dir / "vtu", run_dir / "figures"):
+        if not folder.is_dir():
+            continue
+        for path in folder.iterdir():
+            name = path.name
+            if name.startswith(".") and name.endswith((".tmp", ".vtu")) and path.is_file():
+                path.unlink()
+                removed.append(path)
+    return removed

@@ -10,8 +10,13 @@ A run folder holds:
   workpiece, 1 tool, 2 wall, 3 tracer), and ``workpiece.pvd``, ``tool.pvd``, ``wall.pvd``
   (``tracer.pvd`` where the scheme has tracers) for one set alone; frames in
   ``vtu/SET_NNNNNN.vtu``;
-- ``checkpoint.bin`` + ``checkpoint.json``: the last checkpoint, for ``stirsph resume``;
-- ``summary.json``: the core's summary, the version, the wall time, warnings and the status;
+- ``checkpoint.bin``: the last checkpoint, for ``stirsph resume``: the core's whole state and
+  caches and the driver's record, in one binary file written atomically (``checkpoint.rs`` of
+  the core gives the layout), so that a resumed run's outputs are bitwise those of the
+  uninterrupted run; ``checkpoint.json`` is a readable copy of its header (time, steps,
+  format, build), read by nothing;
+- ``summary.json``: the core's summary, the version, the core's build and thread count (what
+  repeats the run bit for bit), the wall time, warnings and the status;
   for a weld (``domain.kind = "fsw-plate"``) that ends, also ``pin_wall_layer``, the shear layer
   at the pin at the end (:mod:`stirsph.post.wall_layer`): ``first_layer_speed`` (mean tangential
   speed of the particles within dx of the pin over the rim speed), ``wall_shear_Pa`` (torque /
@@ -28,6 +33,11 @@ vectors padded with z = 0, particles as VTK_VERTEX cells.
 
 Every file is written atomically; the time series and lines are rewritten at each checkpoint
 and at the end, so a run killed at any moment leaves valid files.
+
+Same input, same output: a run's results are a function of the case, the core's build and its
+thread count, never of the machine's load or of when the driver regains control (the core's
+steps do not depend on where ``advance`` returns). A resumed run keeps the outputs up to its
+checkpoint and writes the rest as the uninterrupted run would have, bit for bit.
 """
 
 from __future__ import annotations
@@ -36,6 +46,7 @@ import dataclasses
 import heapq
 import importlib
 import itertools
+import json
 import shutil
 import signal
 import threading
@@ -80,6 +91,17 @@ def core():
             f"the compiled core stirsph._core is not available ({e}); build it with "
             "`pip install .` or `maturin develop --release`"
         ) from None
+
+
+def core_build() -> str | None:
+    """The core's build (version + git commit), None for a core that does not say."""
+    return getattr(core(), "BUILD", None)
+
+
+def core_threads() -> int | None:
+    """The number of threads the core runs on."""
+    threads = getattr(core(), "threads", None)
+    return int(threads()) if callable(threads) else None
 
 
 def new_simulation(case: dict):
@@ -240,6 +262,7 @@ class Driver:
     """
 
     def __init__(self, case: dict, out_dir: Path, sim, log: RunLog, resumed: dict | None = None):
+        self.build, self.threads = core_build(), core_threads()
         self.case, self.out_dir, self.sim, self.log = case, out_dir, sim, log
         self.columns = list(TIMESERIES_COLUMNS)
         self.rows: list[dict] = []
@@ -328,12 +351,19 @@ class Driver:
         sio.write_csv(self.out_dir / TIMESERIES, self.columns, self.rows)
 
     def checkpoint(self) -> None:
-        """Flushes the outputs, then writes the core's state and its info."""
+        """Flushes the outputs, then writes the core's state with the driver's record in it (one
+        atomic file: a run killed at any moment has a complete checkpoint whose record matches
+        its state)."""
         self.flush()
         info = {"time_s": float(self.sim.time), "steps": int(self.sim.steps),
                 "wall_time_s": self.wall_time(), "warnings": self.warnings,
-                "melt_warned": self.melt_warned, "version": __version__}
-        sio.write_checkpoint(self.out_dir, self.sim.checkpoint(), info)
+                "melt_warned": self.melt_warned, "version": __version__,
+                "threads": self.threads}
+        state = self.sim.checkpoint(json.dumps(info))
+        header = {"time_s": info["time_s"], "steps": info["steps"], "version": __version__,
+                  "build": self.build, "threads": self.threads,
+                  "format": getattr(core(), "CHECKPOINT_FORMAT", None)}
+        sio.write_checkpoint(self.out_dir, state, header)
         self.log.info(f"checkpoint at t = {self.sim.time:g} s ({self.sim.steps} steps)")
 
     def wall_time(self) -> float:
@@ -436,7 +466,8 @@ class Driver:
         if T_max is not None and T_max > self.case["material"]["T_melt_C"]:
             self.warn_melt(float(T_max), float(self.sim.time))
         warnings = list(dict.fromkeys(list(core_summary.pop("warnings", [])) + self.warnings))
-        summary = {"version": __version__, "status": status, "t_s": float(self.sim.time),
+        summary = {"version": __version__, "build": self.build, "threads": self.threads,
+                   "status": status, "t_s": float(self.sim.time),
                    "wall_time_s": self.wall_time(), **core_summary, "warnings": warnings, **extra}
         sio.write_json(self.out_dir / SUMMARY, summary)
         return summary
@@ -525,7 +556,8 @@ def run_case(case: dict, out_dir: str | Path, progress: bool = True,
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     _clear_previous(out_dir)
-    sio.atomic_write_text(out_dir / RESOLVED_CASE, resolved_toml(case, __version__, source))
+    sio.atomic_write_text(out_dir / RESOLVED_CASE, resolved_toml(case, __version__, source,
+                                                                 core_build(), core_threads()))
     log = RunLog(out_dir / LOG)
     try:
         log.info(f"stirsph {__version__}: run {case['name']!r}"
@@ -545,15 +577,29 @@ def resume(run_dir: str | Path, progress: bool = True) -> dict:
         raise CaseError(f"{run_dir}: not a run folder (no {RESOLVED_CASE})")
     case = load_case(run_dir / RESOLVED_CASE)
     try:
-        state, info = sio.read_checkpoint(run_dir)
+        state = sio.read_checkpoint(run_dir)
     except FileNotFoundError:
         raise CaseError(f"{run_dir}: no {sio.CHECKPOINT_BIN} to resume from") from None
-    sim = core().Simulation.restore(state)
+    c = core()
+    try:
+        sim, record, build = c.Simulation.restore(state)
+    except c.CheckpointError as e:
+        raise CaseError(f"{run_dir / sio.CHECKPOINT_BIN}: {e}") from None
+    info = json.loads(record) if record else {}
+    sio.remove_stale_temporaries(run_dir)
     log = RunLog(run_dir / LOG)
     try:
         log.info(f"stirsph {__version__}: resume {case['name']!r} at t = {sim.time:g} s "
-                 f"({sim.steps} steps)")
-        return Driver(case, run_dir, sim, log, resumed=info).run(progress)
+                 f"({sim.steps} steps) on {core_threads()} threads")
+        driver = Driver(case, run_dir, sim, log, resumed=info)
+        if build != driver.build:
+            driver.warn(f"resumed by core build {driver.build} from a checkpoint of build {build}: "
+                        "the continuation may differ from an uninterrupted run of either build")
+        threads = info.get("threads")
+        if threads is not None and threads != driver.threads:
+            driver.warn(f"resumed on {driver.threads} threads a run that ran on {threads}: the "
+                        "continuation is bitwise that of an uninterrupted run only on as many")
+        return driver.run(progress)
     finally:
         log.close()
 

@@ -2,7 +2,9 @@
 //! friction stir welding after Timesli et al. (the seed paper, `docs/model.md` maps each of its
 //! equations to the code). Pure Rust; the Python package drives it through `crates/stirsph-py`.
 pub mod case;
+pub mod checkpoint;
 pub mod domain;
+pub mod dt_histogram;
 pub mod kernel;
 pub mod ledger;
 pub mod material;
@@ -23,4 +25,10 @@ mod sim_tests;
 pub mod testing;
 
 pub use case::Case;
+
+/// The number of threads the core's parallel loops use (rayon's pool: RAYON_NUM_THREADS, else
+/// the machine's cores). Results are bitwise the same for a given count (issue #15).
+pub fn thread_count() -> usize {
+    rayon::current_num_threads()
+}
 pub use sim::{RunError, Simulation};

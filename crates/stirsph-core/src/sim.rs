@@ -2,13 +2,15 @@
 use serde::{Deserialize, Serialize};
 
 use crate::case::{Case, CaseError, SchemeKind, CELSIUS_TO_KELVIN};
+use crate::dt_histogram::DtHistogram;
 use crate::ledger::Ledger;
 use crate::model::Model;
 use crate::particles::ParticleSet;
 use crate::schemes::rates::Loads;
 use crate::schemes::timestep::{stable_dt, LIMITS};
 use crate::schemes::neighbors::{NeighborCache, SKIN_FRACTION};
-use crate::schemes::quasi_static::{self, QsCache, QsStats};
+use crate::schemes::quasi_static::{self, QsCache, QsCheckpoint, QsStats};
+use crate::schemes::summation::Offsets;
 use crate::schemes::wcsph_verlet;
 use crate::setup::build_sets;
 use crate::vec2::{norm, V2};
@@ -31,7 +33,9 @@ pub struct State {
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Stats {
     pub limit_counts: [u64; 6],
-    pub dts: Vec<f32>,
+    /// The distribution of the steps (its size does not grow with the run).
+    #[serde(default)]
+    pub dt: DtHistogram,
     pub t_max: f64,
     pub mu_min: f64,
     pub warnings: Vec<String>,
@@ -50,6 +54,10 @@ pub enum RunError {
     Unstable { time: f64, step: u64, diagnosis: String },
 }
 
+/// Everything the rest of a run depends on (`checkpoint.rs` writes and reads it): the case,
+/// the state, the ledger, the statistics, the loads of the last step, the schemes' caches
+/// (the quasi-static scheme's last solve and solver state; the explicit scheme's summation
+/// offsets) and the driver's own record (`driver`: text the core keeps and hands back).
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Checkpoint {
     pub case: Case,
@@ -57,6 +65,11 @@ pub struct Checkpoint {
     pub ledger: Ledger,
     pub stats: Stats,
     pub loads: Loads,
+    pub last_dt: f64,
+    pub last_limit: usize,
+    pub qs: Option<QsCheckpoint>,
+    pub summation_offsets: Option<Offsets>,
+    pub driver: String,
 }
 
 pub struct Simulation {
@@ -94,9 +107,6 @@ impl Simulation {
         let mu_min = state.work.mu.iter().cloned().fold(f64::INFINITY, f64::min);
         let stats = Stats { t_max: max_temp(&state.work), mu_min, ..Default::default() };
         let mut sim = Simulation { case, model, state, ledger, stats, loads, last_dt: 0.0, last_limit: 0, neighbors: NeighborCache::new(SKIN_FRACTION), qs };
-        if sim.qs.is_some() && sim.model.tool_thermal.is_some() {
-            sim.stats.warnings.push("tool.thermal = \"conducting\" is not coupled in the quasi-static scheme: the pin is adiabatic".into());
-        }
         sim.sync_qs_stats();
         sim.check_regime();
         Ok(sim)
@@ -106,23 +116,40 @@ impl Simulation {
         Simulation::new(Case::from_json(json)?)
     }
 
-    pub fn checkpoint(&self) -> Checkpoint {
-        Checkpoint { case: self.case.clone(), state: self.state.clone(), ledger: self.ledger.clone(), stats: self.stats.clone(), loads: self.loads }
+    /// The checkpoint of the current state, with the driver's record `driver`.
+    pub fn checkpoint(&self, driver: &str) -> Checkpoint {
+        let mut stats = self.stats.clone();
+        if let Some(c) = &self.qs {
+            stats.quasi_static = Some(c.stats.clone());
+        }
+        Checkpoint {
+            case: self.case.clone(),
+            state: self.state.clone(),
+            ledger: self.ledger.clone(),
+            stats,
+            loads: self.loads,
+            last_dt: self.last_dt,
+            last_limit: self.last_limit,
+            qs: self.qs.as_ref().map(QsCache::checkpoint),
+            summation_offsets: self.neighbors.summation_offsets.clone(),
+            driver: driver.to_string(),
+        }
     }
 
+    /// The simulation of a checkpoint, continuing exactly as the run that wrote it would have:
+    /// no solve or other work is redone at the restore (the neighbour lists are rebuilt when
+    /// first needed, which changes no result).
     pub fn restore(c: Checkpoint) -> Result<Simulation, RunError> {
         c.case.validate()?;
         let model = Model::from_case(&c.case);
-        let mut state = c.state;
-        let qs = if c.case.solver.scheme == SchemeKind::QuasiStatic {
-            let mut cache = QsCache { stats: c.stats.quasi_static.clone().unwrap_or_default(), ..Default::default() };
-            quasi_static::initialise(&model, &c.case.solver.quasi_static, &mut state, &mut cache)
-                .map_err(|d| RunError::Unstable { time: state.time, step: state.steps, diagnosis: d })?;
-            Some(cache)
-        } else {
-            None
+        let qs = match (c.case.solver.scheme, c.qs) {
+            (SchemeKind::QuasiStatic, Some(q)) => Some(QsCache::restore(&model, q).map_err(|d| RunError::Unstable { time: c.state.time, step: c.state.steps, diagnosis: format!("restoring the checkpoint: {d}") })?),
+            (SchemeKind::QuasiStatic, None) => return Err(RunError::Case(CaseError { key: "checkpoint".into(), value: "without the quasi-static cache".into(), message: "a checkpoint of a quasi-static run must hold the scheme's cache".into() })),
+            _ => None,
         };
-        Ok(Simulation { case: c.case, model, state, ledger: c.ledger, stats: c.stats, loads: c.loads, last_dt: 0.0, last_limit: 0, neighbors: NeighborCache::new(SKIN_FRACTION), qs })
+        let mut neighbors = NeighborCache::new(SKIN_FRACTION);
+        neighbors.summation_offsets = c.summation_offsets;
+        Ok(Simulation { case: c.case, model, state: c.state, ledger: c.ledger, stats: c.stats, loads: c.loads, last_dt: c.last_dt, last_limit: c.last_limit, neighbors, qs })
     }
 
     /// The ordered stages of one step, for `--dry-run`.
@@ -173,12 +200,16 @@ impl Simulation {
     }
 
     /// Advances to `t_target` (landing on it exactly) or until `max_wall_s` of wall time; returns
-    /// true when the target was reached. On instability the state is restored to the one at the
-    /// call and the diagnosis returned.
+    /// true when the target was reached. On instability the state is restored to the last good
+    /// one (before the step that failed) and the diagnosis returned.
+    ///
+    /// The steps do not depend on where a call stops: each step's size is a function of the
+    /// state and the target alone, and the checks and warnings are made after every step, so
+    /// `max_wall_s` (the driver's way to stay responsive) changes no result.
     pub fn advance(&mut self, t_target: f64, max_wall_s: f64) -> Result<bool, RunError> {
         let start = std::time::Instant::now();
-        let snapshot = (self.state.clone(), self.ledger.clone(), self.stats.clone(), self.loads);
         while self.state.time < t_target * (1.0 - 1e-12) {
+            let snapshot = (self.state.clone(), self.ledger.clone(), self.stats.clone(), self.loads);
             if self.state.steps >= self.case.solver.max_steps {
                 return self.fail(snapshot, format!("solver.max_steps = {} reached before t = {t_target} s", self.case.solver.max_steps));
             }
@@ -221,10 +252,12 @@ impl Simulation {
             self.last_dt = dt;
             self.last_limit = limit;
             self.stats.limit_counts[limit] += 1;
-            self.stats.dts.push(dt as f32);
+            self.stats.dt.add(dt);
             self.stats.t_max = self.stats.t_max.max(max_temp(&self.state.work));
             let mu_min = self.state.work.mu.iter().cloned().fold(f64::INFINITY, f64::min);
             self.stats.mu_min = self.stats.mu_min.min(mu_min);
+            self.check_regime();
+            self.sync_qs_warnings();
             if start.elapsed().as_secs_f64() > max_wall_s {
                 break;
             }
@@ -250,14 +283,22 @@ impl Simulation {
     fn sync_qs_stats(&mut self) {
         if let Some(c) = &self.qs {
             self.stats.quasi_static = Some(c.stats.clone());
-            if c.stats.picard_unconverged > 0 && !self.stats.warnings.iter().any(|w| w.starts_with("Picard")) {
-                self.stats.warnings.push(format!("Picard iteration stopped unconverged in {} solves (solver.quasi_static.picard_max)", c.stats.picard_unconverged));
+        }
+        self.sync_qs_warnings();
+    }
+
+    /// The Picard warning, with the count of unconverged solves so far (kept current after
+    /// every step, so its text does not depend on where `advance` calls end).
+    fn sync_qs_warnings(&mut self) {
+        if let Some(c) = &self.qs {
+            if c.stats.picard_unconverged > 0 {
+                self.set_warning("Picard", format!("Picard iteration stopped unconverged in {} solves (solver.quasi_static.picard_max)", c.stats.picard_unconverged));
             }
         }
     }
 
     /// A diagnosis when the state is no longer physical: NaN, escaped particles, density blown up.
-    fn diagnose(&self) -> Option<String> {
+    pub(crate) fn diagnose(&self) -> Option<String> {
         let w = &self.state.work;
         let rho0 = self.model.work_thermal.density;
         let [lo, hi] = self.model.bounds;

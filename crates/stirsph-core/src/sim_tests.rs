@@ -1,5 +1,6 @@
 //! Whole-simulation tests on a coarse weld: the energy ledger with an adiabatic and a conducting
-//! tool, checkpoint-restore equal to an uninterrupted run, and the instability diagnosis.
+//! tool, checkpoint-restore equal bit for bit to an uninterrupted run, refused checkpoints, and
+//! the instability diagnosis.
 use crate::case::{Case, ToolThermal};
 use crate::sim::Simulation;
 use crate::testing::default_case;
@@ -37,19 +38,55 @@ fn conducting_tool_takes_heat_and_the_ledger_still_closes() {
     assert!(hottest > t0 + 1e-6, "the conducting pin must warm up: {hottest} K vs T0 {t0} K");
 }
 
+/// The two runs' states, ledgers and loads are the same bit for bit.
+fn assert_same_bits(a: &Simulation, b: &Simulation) {
+    assert_eq!(a.state.steps, b.state.steps);
+    assert_eq!(a.state.time.to_bits(), b.state.time.to_bits());
+    let (sa, sb) = (serde_json::to_string(&a.state).unwrap(), serde_json::to_string(&b.state).unwrap());
+    assert!(sa == sb, "the states differ");
+    assert_eq!(serde_json::to_string(&a.ledger).unwrap(), serde_json::to_string(&b.ledger).unwrap());
+    assert_eq!(serde_json::to_string(&a.loads).unwrap(), serde_json::to_string(&b.loads).unwrap());
+}
+
+/// A run restored from the binary checkpoint (`checkpoint.rs`) at a moment between outputs goes
+/// on bit for bit as the uninterrupted run: the explicit scheme, and the quasi-static one
+/// stopped between two velocity solves (the snapshot, the linear solver's kept LDL^T and its
+/// counters come back from the checkpoint).
 #[test]
 fn checkpoint_restore_equals_an_uninterrupted_run() {
-    let case = coarse_weld(ToolThermal::Adiabatic);
-    let mut a = Simulation::new(case.clone()).unwrap();
-    a.advance(1e-3, f64::INFINITY).unwrap();
-    let json = serde_json::to_string(&a.checkpoint()).unwrap();
-    let mut b = Simulation::restore(serde_json::from_str(&json).unwrap()).unwrap();
-    a.advance(2e-3, f64::INFINITY).unwrap();
-    b.advance(2e-3, f64::INFINITY).unwrap();
-    assert_eq!(a.state.steps, b.state.steps);
-    assert_eq!(a.state.work.x, b.state.work.x);
-    assert_eq!(a.state.work.temp, b.state.work.temp);
-    assert_eq!(a.ledger.heat_j, b.ledger.heat_j);
+    let mut qs = default_case();
+    qs.solver.scheme = crate::case::SchemeKind::QuasiStatic;
+    qs.particles.dx = 1.0e-3;
+    for (case, stop, end) in [(coarse_weld(ToolThermal::Adiabatic), 1e-3, 2e-3), (qs, 0.0537, 0.12)] {
+        let mut a = Simulation::new(case.clone()).unwrap();
+        a.advance(stop, f64::INFINITY).unwrap();
+        if let Some(c) = &a.qs {
+            assert!(c.since_solve > 0 && c.since_solve < case.solver.quasi_static.refresh_every, "stopped between solves: {}", c.since_solve);
+        }
+        let bytes = crate::checkpoint::encode(&a.checkpoint("driver record"));
+        let (c, header) = crate::checkpoint::decode(&bytes).unwrap();
+        assert_eq!(header.format, crate::checkpoint::FORMAT_VERSION);
+        assert_eq!(c.driver, "driver record");
+        let mut b = Simulation::restore(c).unwrap();
+        a.advance(end, f64::INFINITY).unwrap();
+        b.advance(end, f64::INFINITY).unwrap();
+        assert_same_bits(&a, &b);
+    }
+}
+
+/// Bytes this build cannot read exactly are refused, each with its reason.
+#[test]
+fn checkpoints_of_another_format_or_damaged_are_refused() {
+    use crate::checkpoint::{decode, encode, CheckpointError};
+    let sim = Simulation::new(coarse_weld(ToolThermal::Adiabatic)).unwrap();
+    let good = encode(&sim.checkpoint(""));
+    assert!(matches!(decode(b"{\"case\": {}}"), Err(CheckpointError::Version { found: 1, .. })));
+    let mut other = good.clone();
+    other[8..12].copy_from_slice(&7u32.to_le_bytes());
+    assert!(matches!(decode(&other), Err(CheckpointError::Version { found: 7, .. })));
+    assert!(matches!(decode(&good[..good.len() - 1]), Err(CheckpointError::Damaged(_))));
+    assert!(matches!(decode(b"PK\x03\x04 not a checkpoint"), Err(CheckpointError::Foreign(_))));
+    assert!(decode(&good).is_ok());
 }
 
 #[test]
@@ -60,11 +97,11 @@ fn a_blown_up_state_is_diagnosed_and_the_last_good_state_kept() {
     case.solver.cfl_acoustic = 1.0;
     case.solver.cfl_force = 1.0;
     let mut sim = Simulation::new(case).unwrap();
-    let before = sim.state.clone();
     match sim.advance(0.5, 30.0) {
-        Err(crate::sim::RunError::Unstable { diagnosis, .. }) => {
+        Err(crate::sim::RunError::Unstable { diagnosis, step, .. }) => {
             assert!(diagnosis.contains("particle id"), "diagnosis names the particle: {diagnosis}");
-            assert_eq!(sim.state.steps, before.steps, "state restored to the start of the call");
+            assert_eq!(sim.state.steps + 1, step, "state restored to the one before the failing step");
+            assert!(sim.diagnose().is_none(), "the restored state is a good one");
         }
         other => panic!("expected an instability, got {:?}", other.map(|_| sim.state.time)),
     }
@@ -79,13 +116,7 @@ fn cached_neighbour_lists_give_the_same_run_as_lists_rebuilt_every_step() {
     a.advance(2e-3, f64::INFINITY).unwrap();
     b.advance(2e-3, f64::INFINITY).unwrap();
     assert!(a.neighbors.builds < b.neighbors.builds, "the cache must save builds: {} vs {}", a.neighbors.builds, b.neighbors.builds);
-    assert_eq!(a.state.steps, b.state.steps);
-    let scale = b.state.work.v.iter().map(|v| v[0].abs().max(v[1].abs())).fold(0.0, f64::max);
-    for i in 0..a.state.work.len() {
-        for c in 0..2 {
-            assert!((a.state.work.v[i][c] - b.state.work.v[i][c]).abs() <= 1e-12 * scale);
-            assert!((a.state.work.x[i][c] - b.state.work.x[i][c]).abs() <= 1e-15);
-        }
-        assert!((a.state.work.temp[i] - b.state.work.temp[i]).abs() <= 1e-12 * b.state.work.temp[i]);
-    }
+    // Bitwise: a pair beyond the support adds exactly zero, and every row is in index order,
+    // so when the lists were built does not matter (what makes a restore exact without them).
+    assert_same_bits(&a, &b);
 }

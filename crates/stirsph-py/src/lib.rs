@@ -10,9 +10,11 @@ use stirsph_core::case::CELSIUS_TO_KELVIN;
 use stirsph_core::particles::ParticleSet;
 use stirsph_core::probe::{sample, FIELDS};
 use stirsph_core::schemes::timestep::LIMITS;
-use stirsph_core::sim::{Checkpoint, RunError, Simulation as CoreSim};
+use stirsph_core::checkpoint;
+use stirsph_core::sim::{RunError, Simulation as CoreSim};
 
 pyo3::create_exception!(_core, UnstableError, PyRuntimeError, "The run became unstable; the message is the diagnosis.");
+pyo3::create_exception!(_core, CheckpointError, PyValueError, "A checkpoint this build cannot read exactly (another format version, not a checkpoint, damaged).");
 
 fn to_py_err(e: RunError) -> PyErr {
     match e {
@@ -167,10 +169,10 @@ impl Simulation {
         }
         d.set_item("dt_limit", LIMITS[k])?;
         d.set_item("dt_limit_counts", counts)?;
-        let mut dts = st.dts.clone();
-        dts.sort_by(|a, b| a.partial_cmp(b).unwrap());
-        let median = if dts.is_empty() { 0.0 } else { dts[dts.len() / 2] as f64 };
-        d.set_item("dt_median_s", median)?;
+        // The median to within 0.58% (`dt_histogram.rs`), the extremes exact.
+        d.set_item("dt_median_s", st.dt.median())?;
+        d.set_item("dt_min_s", st.dt.min.unwrap_or(0.0))?;
+        d.set_item("dt_max_s", st.dt.max.unwrap_or(0.0))?;
         d.set_item("inertia_scaling", s.model.s)?;
         d.set_item("Re_scaled", s.reynolds_max())?;
         d.set_item("Re_scaled_at_T0", if s.qs.is_some() { 0.0 } else { s.model.reynolds(s.model.mu_ref) })?;
@@ -213,22 +215,39 @@ impl Simulation {
         Ok(d)
     }
 
-    fn checkpoint<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
-        let bytes = serde_json::to_vec(&self.inner.checkpoint()).map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+    /// The checkpoint file's bytes (`checkpoint.rs`), holding `driver` (the driver's record,
+    /// handed back by `restore`).
+    #[pyo3(signature = (driver = ""))]
+    fn checkpoint<'py>(&self, py: Python<'py>, driver: &str) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = checkpoint::encode(&self.inner.checkpoint(driver));
         Ok(PyBytes::new(py, &bytes))
     }
 
+    /// (simulation, driver record, build that wrote it) of a checkpoint file's bytes;
+    /// CheckpointError for bytes this build cannot read exactly.
     #[staticmethod]
-    fn restore(data: &[u8]) -> PyResult<Self> {
-        let c: Checkpoint = serde_json::from_slice(data).map_err(|e| PyValueError::new_err(format!("not a stirsph checkpoint: {e}")))?;
-        CoreSim::restore(c).map(|inner| Simulation { inner }).map_err(to_py_err)
+    fn restore(data: &[u8]) -> PyResult<(Self, String, String)> {
+        let (c, header) = checkpoint::decode(data).map_err(|e| CheckpointError::new_err(e.to_string()))?;
+        let driver = c.driver.clone();
+        let sim = CoreSim::restore(c).map_err(to_py_err)?;
+        Ok((Simulation { inner: sim }, driver, header.build))
     }
+}
+
+/// The number of threads the core runs on (RAYON_NUM_THREADS, else the machine's cores).
+#[pyfunction]
+fn threads() -> usize {
+    stirsph_core::thread_count()
 }
 
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Simulation>()?;
     m.add("UnstableError", m.py().get_type::<UnstableError>())?;
+    m.add("CheckpointError", m.py().get_type::<CheckpointError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("BUILD", checkpoint::build_id())?;
+    m.add("CHECKPOINT_FORMAT", checkpoint::FORMAT_VERSION)?;
+    m.add_function(wrap_pyfunction!(threads, m)?)?;
     Ok(())
 }

@@ -5,6 +5,7 @@
 //! once, the first time, from the densities the boundary particles have then, and kept in the
 //! neighbour cache (after a restore, from the restored densities, which were summation densities).
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use crate::model::Model;
 use crate::neighbors::NeighborList;
@@ -14,7 +15,7 @@ use crate::schemes::neighbors::SetNeighbors;
 use crate::schemes::rates::pair;
 
 /// Offsets O_B of the tool's and the walls' particles.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Offsets {
     pub tool: Vec<f64>,
     pub wall: Vec<f64>,

@@ -18,6 +18,7 @@
 //! off them), capped at 0.1 dx per step; the temperature follows, T_a += dr_a . grad T_a.
 use crate::probe::solve3;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use super::grid_field::GridField;
 use super::pair_weights::PairWeights;
@@ -56,6 +57,21 @@ pub const COARSE_SPACING_OVER_DX: f64 = 0.5;
 /// Half-width of the fine box beyond the pin radius, over h.
 pub const FINE_MARGIN_OVER_H: f64 = 10.0;
 
+/// What a snapshot is made of: the solved cloud and what the fit needs. The grids and the cell
+/// grid are a deterministic function of these (`Snapshot::from_parts`), so a checkpoint stores
+/// the parts and a restored run samples the same field bit for bit.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct SnapshotParts {
+    pub centre: V2,
+    pub x: Vec<V2>,
+    pub v: Vec<V2>,
+    pub dd: Vec<f64>,
+    pub dd_per_mu: Vec<f64>,
+    pub vol: Vec<f64>,
+    pub vmax: f64,
+    pub pin: Option<(f64, V2)>,
+}
+
 impl Snapshot {
     pub fn new(model: &Model, centre: V2, sets: [&ParticleSet; 3], dd_work: &[f64], mu_work: &[f64]) -> Snapshot {
         let (mut x, mut v, mut dd, mut vol) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -73,9 +89,15 @@ impl Snapshot {
                 }
             }
         }
+        let pin = model.pin.map(|p| (p.radius, p.motion.velocity));
+        Snapshot::from_parts(model, SnapshotParts { centre, x, v, dd, dd_per_mu, vol, vmax, pin })
+    }
+
+    /// The snapshot of `parts`: the cell grid of the cloud and the fit at the grids' nodes.
+    pub fn from_parts(model: &Model, parts: SnapshotParts) -> Snapshot {
+        let SnapshotParts { centre, x, v, dd, dd_per_mu, vol, vmax, pin } = parts;
         let weight = Kernel::new(KernelKind::WendlandC2, 2, model.h);
         let grid = CellGrid::build(&x, weight.support_radius(), model.periodic);
-        let pin = model.pin.map(|p| (p.radius, p.motion.velocity));
         let mut snap = Snapshot { centre, x, v, dd, dd_per_mu, vol, grid, vmax, weight, fine: None, coarse: None, pin };
         if !snap.x.is_empty() {
             let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -99,6 +121,11 @@ impl Snapshot {
             snap.coarse = Some(coarse);
         }
         snap
+    }
+
+    /// The parts this snapshot was made of (for a checkpoint).
+    pub fn parts(&self) -> SnapshotParts {
+        SnapshotParts { centre: self.centre, x: self.x.clone(), v: self.v.clone(), dd: self.dd.clone(), dd_per_mu: self.dd_per_mu.clone(), vol: self.vol.clone(), vmax: self.vmax, pin: self.pin }
     }
 
     /// The field at `p` (relative to the pin centre at the solve) that particles move with: the

@@ -14,8 +14,8 @@
 //! 3. advection by the snapshot's field (midpoint rule), shifting, particles that crossed into
 //!    the pin put back outside it, tool and walls moved.
 //!
-//! Files: `geometry` (operator weights), `assembly` (the linear system), `solver` (LDL^T-
-//! preconditioned BiCGSTAB, sparse LU), `flow` (Picard, gauge, loads, heating), `advection` (snapshot, RK2, shifting),
+//! Files: `geometry` (operator weights), `assembly` (the linear system), `solver` (the policy of
+//! the linear solve: LDL^T-preconditioned BiCGSTAB or sparse LU), `linear_ops` (its numerics), `flow` (Picard, gauge, loads, heating), `advection` (snapshot, RK2, shifting),
 //! `heat` (sub-cycled conduction), `tool_heat` (a conducting tool).
 pub mod advection;
 pub mod assembly;
@@ -23,6 +23,7 @@ pub mod flow;
 pub mod geometry;
 pub mod grid_field;
 pub mod heat;
+pub mod linear_ops;
 pub mod pair_weights;
 pub mod pressure_work;
 pub mod solver;
@@ -40,10 +41,10 @@ use crate::schemes::neighbors::{self, NeighborCache, SKIN_FRACTION};
 use crate::schemes::rates::Loads;
 use crate::sim::State;
 use crate::vec2::{add, scale};
-use advection::Snapshot;
+use advection::{Snapshot, SnapshotParts};
 use flow::{solve_flow, SolveReport};
 use geometry::Boundaries;
-use solver::LinearSolver;
+use solver::{LinearSolver, LinearSolverState};
 
 /// Refreshes between reorderings of the workpiece in cell order (the factorisations are then
 /// redone).
@@ -104,7 +105,10 @@ pub struct QsProfile {
     pub step_neighbour_builds: u64,
 }
 
-/// Scheme state that is not part of the physical state (rebuilt after a restore).
+/// Scheme state besides the physical state: what the last solve left for the steps until the
+/// next one, and the linear solver's kept factorisations. A checkpoint stores all of it that
+/// the rest of the run depends on (`QsCheckpoint`); only the step's neighbour lists are rebuilt
+/// after a restore (results do not depend on when they were built: `schemes/neighbors.rs`).
 #[derive(Default)]
 pub struct QsCache {
     pub lin: LinearSolver,
@@ -125,6 +129,56 @@ pub struct QsCache {
     pub cond_rate: Vec<f64>,
     /// Lists of the advection steps (heat, shifting), kept with a Verlet skin.
     pub step_lists: Option<NeighborCache>,
+}
+
+/// The part of `QsCache` a checkpoint stores: with the physical state it determines the rest
+/// of the run bit for bit (the snapshot is rebuilt from its parts, the factorisations from the
+/// stored matrices, both deterministically).
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct QsCheckpoint {
+    pub lin: LinearSolverState,
+    pub snapshot: Option<SnapshotParts>,
+    pub since_solve: u64,
+    pub stats: QsStats,
+    pub loads: Loads,
+    pub dd: Vec<f64>,
+    pub q: Vec<f64>,
+    pub mu_solve: Vec<f64>,
+    pub heat_rate_max: f64,
+    pub cond_rate: Vec<f64>,
+}
+
+impl QsCache {
+    pub fn checkpoint(&self) -> QsCheckpoint {
+        QsCheckpoint {
+            lin: self.lin.state(),
+            snapshot: self.snapshot.as_ref().map(Snapshot::parts),
+            since_solve: self.since_solve,
+            stats: self.stats.clone(),
+            loads: self.loads,
+            dd: self.dd.clone(),
+            q: self.q.clone(),
+            mu_solve: self.mu_solve.clone(),
+            heat_rate_max: self.heat_rate_max,
+            cond_rate: self.cond_rate.clone(),
+        }
+    }
+
+    pub fn restore(model: &Model, c: QsCheckpoint) -> Result<QsCache, String> {
+        Ok(QsCache {
+            lin: LinearSolver::from_state(c.lin)?,
+            snapshot: c.snapshot.map(|p| Snapshot::from_parts(model, p)),
+            since_solve: c.since_solve,
+            stats: c.stats,
+            loads: c.loads,
+            dd: c.dd,
+            q: c.q,
+            mu_solve: c.mu_solve,
+            heat_rate_max: c.heat_rate_max,
+            cond_rate: c.cond_rate,
+            step_lists: None,
+        })
+    }
 }
 
 fn centre(model: &Model, t: f64) -> [f64; 2] {
