@@ -168,7 +168,7 @@ def test_sigkill_at_ten_random_moments_then_resume_is_bitwise_equal(cases, tmp_p
     compute = json.loads((tmp_path / "timed" / "summary.json").read_text())["wall_time_s"]
     startup = max(time.monotonic() - t0 - compute, 0.0)
     end = json.loads((ref / "summary.json").read_text())["t_s"]
-    rng = random.Random(15)
+    rng = random.Random(int(os.environ.get("STIRSPH_KILL_SEED", "15")))  # fixed; other seeds by hand
     folders, kills, launches = [], 0, 0
     while kills < 10 and launches < 40:
         out = tmp_path / f"killed{len(folders)}"

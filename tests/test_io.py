@@ -157,7 +157,7 @@ def test_events_merge_equal_times_and_cover_every_output():
     assert times[0] == 0.0 and times[-1] == 0.4
     assert [e.t for e in events if e.row] == [0.0, 0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4]
     assert [e.t for e in events if e.frame] == [0.0, 0.2, 0.4]
-    assert [e.t for e in events if e.checkpoint] == [0.1, 0.2, 0.3, 0.4]
+    assert [e.t for e in events if e.checkpoint] == [0.0, 0.1, 0.2, 0.3, 0.4]
     assert [e.t for e in events if e.mixing] == [0.2]
     assert [e.t for e in events if e.lines] == [0.2, 0.4]
     assert events[-1].end and not any(e.end for e in events[:-1])

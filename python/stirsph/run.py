@@ -151,7 +151,11 @@ def events(case: dict, after: float | None = None) -> Iterator[Event]:
         ((t, "row", -1) for t in itertools.chain(_grid(out["timeseries_interval"], end), [end])),
         ((t, "frame", -1) for t in (_grid(out["vtu_interval"], end) if out["vtu_interval"] > 0
                                     else iter(()))),
-        ((t, "checkpoint", -1) for t in _grid(out["checkpoint_interval"], end, first=1)),
+        # A checkpoint at t = 0 too, after that time's row, frame and lines (an unstable start
+        # still leaves a good checkpoint, and a run killed before its next checkpoint resumes
+        # with the t = 0 outputs on disk: a checkpoint is always taken after its time's events).
+        ((t, "checkpoint", -1) for t in itertools.chain([0.0], _grid(out["checkpoint_interval"],
+                                                                     end, first=1))),
         ((t, "mixing", -1) for t in sorted(_round_time(t) for t in out["mixing_times"])),
         iter([(end, "frame", -1), (end, "checkpoint", -1), (end, "end", -1)]),
     ]
@@ -446,8 +450,6 @@ class Driver:
         with StopSignals() as stop, _progress(progress, end) as bar:
             task = bar.add_task(self.case["name"], total=end, completed=self.start_time, rate="")
             try:
-                if not self.resumed:
-                    self.checkpoint()  # t = 0: an unstable start still leaves a good checkpoint
                 for event in events(self.case, after):
                     if not self._advance(event.t, stop, bar, task):
                         return self._interrupted(stop.signum)

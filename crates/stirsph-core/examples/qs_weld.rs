@@ -79,7 +79,7 @@ fn main() {
             sim.loads.force[0],
             sim.loads.force[1],
             sim.loads.heat,
-            sim.qs.as_ref().unwrap().loads.heat,
+            sim.qs.as_ref().unwrap().last.loads.heat,
             sim.model.beta * sim.loads.power,
             sim.ledger.mismatch(),
             sim.stats.limit_counts

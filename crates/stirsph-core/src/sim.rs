@@ -120,7 +120,7 @@ impl Simulation {
     pub fn checkpoint(&self, driver: &str) -> Checkpoint {
         let mut stats = self.stats.clone();
         if let Some(c) = &self.qs {
-            stats.quasi_static = Some(c.stats.clone());
+            stats.quasi_static = Some(c.last.stats.clone());
         }
         Checkpoint {
             case: self.case.clone(),
@@ -282,7 +282,7 @@ impl Simulation {
 
     fn sync_qs_stats(&mut self) {
         if let Some(c) = &self.qs {
-            self.stats.quasi_static = Some(c.stats.clone());
+            self.stats.quasi_static = Some(c.last.stats.clone());
         }
         self.sync_qs_warnings();
     }
@@ -291,8 +291,8 @@ impl Simulation {
     /// every step, so its text does not depend on where `advance` calls end).
     fn sync_qs_warnings(&mut self) {
         if let Some(c) = &self.qs {
-            if c.stats.picard_unconverged > 0 {
-                self.set_warning("Picard", format!("Picard iteration stopped unconverged in {} solves (solver.quasi_static.picard_max)", c.stats.picard_unconverged));
+            if c.last.stats.picard_unconverged > 0 {
+                self.set_warning("Picard", format!("Picard iteration stopped unconverged in {} solves (solver.quasi_static.picard_max)", c.last.stats.picard_unconverged));
             }
         }
     }

@@ -61,7 +61,7 @@ fn checkpoint_restore_equals_an_uninterrupted_run() {
         let mut a = Simulation::new(case.clone()).unwrap();
         a.advance(stop, f64::INFINITY).unwrap();
         if let Some(c) = &a.qs {
-            assert!(c.since_solve > 0 && c.since_solve < case.solver.quasi_static.refresh_every, "stopped between solves: {}", c.since_solve);
+            assert!(c.last.since_solve > 0 && c.last.since_solve < case.solver.quasi_static.refresh_every, "stopped between solves: {}", c.last.since_solve);
         }
         let bytes = crate::checkpoint::encode(&a.checkpoint("driver record"));
         let (c, header) = crate::checkpoint::decode(&bytes).unwrap();

@@ -140,7 +140,7 @@ impl Simulation {
         if let Some(qs) = &s.qs {
             // The pressure forces' part of the energy balance at the last velocity solve
             // (`schemes/quasi_static/pressure_work.rs`).
-            let w = &qs.stats.last.pressure_work;
+            let w = &qs.last.stats.last.pressure_work;
             d.set_item("pressure_power_W_per_m", w.pressure_power)?;
             d.set_item("stabilisation_power_W_per_m", w.stabilisation_power)?;
             d.set_item("stabilisation_near_tool_W_per_m", w.stabilisation_power_near_tool)?;

@@ -29,26 +29,14 @@ use crate::particles::ParticleSet;
 use crate::vec2::{add, dot, norm, scale, sub, V2};
 
 pub struct Snapshot {
-    /// Pin centre at the solve (zero without a pin).
-    pub centre: V2,
-    pub x: Vec<V2>,
-    pub v: Vec<V2>,
-    /// Plastic heating beta 2 mu D:D (W/m3) of the workpiece (0 on boundaries).
-    pub dd: Vec<f64>,
-    /// The same heating per unit viscosity, q / mu = beta 2 D:D (W/(m3 Pa s)), of the workpiece
-    /// at the solve (0 on boundaries): with `dd` it gives the viscosity the solve had where a
-    /// particle now is (`heating_viscosity`).
-    pub dd_per_mu: Vec<f64>,
-    pub vol: Vec<f64>,
+    /// The solved cloud (what a checkpoint stores).
+    pub p: SnapshotParts,
     pub grid: CellGrid,
-    pub vmax: f64,
     /// Weight of the moving-least-squares fit (Wendland C2, the run's h).
     pub weight: Kernel,
     /// The fit at grid nodes: fine around the pin (if any), coarse over everything.
     pub fine: Option<GridField>,
     pub coarse: Option<GridField>,
-    /// Pin radius and translation velocity at the solve (`pin_no_penetration`).
-    pub pin: Option<(f64, V2)>,
 }
 
 /// Grid spacings over dx: around the pin, and elsewhere.
@@ -62,13 +50,19 @@ pub const FINE_MARGIN_OVER_H: f64 = 10.0;
 /// the parts and a restored run samples the same field bit for bit.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct SnapshotParts {
+    /// Pin centre at the solve (zero without a pin).
     pub centre: V2,
     pub x: Vec<V2>,
     pub v: Vec<V2>,
+    /// Plastic heating beta 2 mu D:D (W/m3) of the workpiece (0 on boundaries).
     pub dd: Vec<f64>,
+    /// The same heating per unit viscosity, q / mu = beta 2 D:D (W/(m3 Pa s)), of the workpiece
+    /// at the solve (0 on boundaries): with `dd` it gives the viscosity the solve had where a
+    /// particle now is (`heating_viscosity`).
     pub dd_per_mu: Vec<f64>,
     pub vol: Vec<f64>,
     pub vmax: f64,
+    /// Pin radius and translation velocity at the solve (`pin_no_penetration`).
     pub pin: Option<(f64, V2)>,
 }
 
@@ -95,13 +89,12 @@ impl Snapshot {
 
     /// The snapshot of `parts`: the cell grid of the cloud and the fit at the grids' nodes.
     pub fn from_parts(model: &Model, parts: SnapshotParts) -> Snapshot {
-        let SnapshotParts { centre, x, v, dd, dd_per_mu, vol, vmax, pin } = parts;
         let weight = Kernel::new(KernelKind::WendlandC2, 2, model.h);
-        let grid = CellGrid::build(&x, weight.support_radius(), model.periodic);
-        let mut snap = Snapshot { centre, x, v, dd, dd_per_mu, vol, grid, vmax, weight, fine: None, coarse: None, pin };
-        if !snap.x.is_empty() {
+        let grid = CellGrid::build(&parts.x, weight.support_radius(), model.periodic);
+        let mut snap = Snapshot { p: parts, grid, weight, fine: None, coarse: None };
+        if !snap.p.x.is_empty() {
             let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-            for p in &snap.x {
+            for p in &snap.p.x {
                 for c in 0..2 {
                     lo[c] = lo[c].min(p[c]);
                     hi[c] = hi[c].max(p[c]);
@@ -125,7 +118,7 @@ impl Snapshot {
 
     /// The parts this snapshot was made of (for a checkpoint).
     pub fn parts(&self) -> SnapshotParts {
-        SnapshotParts { centre: self.centre, x: self.x.clone(), v: self.v.clone(), dd: self.dd.clone(), dd_per_mu: self.dd_per_mu.clone(), vol: self.vol.clone(), vmax: self.vmax, pin: self.pin }
+        self.p.clone()
     }
 
     /// The field at `p` (relative to the pin centre at the solve) that particles move with: the
@@ -153,7 +146,7 @@ impl Snapshot {
     /// R + h; a particle approaching the surface slows down in r as (r - R) and the midpoint rule
     /// no longer carries it across.
     pub fn pin_no_penetration(&self, model: &Model, p: V2, v: V2) -> V2 {
-        let Some((radius, vp)) = self.pin else { return v };
+        let Some((radius, vp)) = self.p.pin else { return v };
         let p = model.periodic.wrap(p);
         let r = norm(p);
         let band = model.h;
@@ -190,12 +183,12 @@ impl Snapshot {
         let p = per.wrap(p);
         self.grid.for_each_candidate(p, |b| {
             let b = b as usize;
-            let d = per.min_image(sub(self.x[b], p));
+            let d = per.min_image(sub(self.p.x[b], p));
             let r2 = dot(d, d);
             if r2 < r2max {
-                let w = self.vol[b] * k.w(r2.sqrt());
+                let w = self.p.vol[b] * k.w(r2.sqrt());
                 let basis = [1.0, d[0], d[1]];
-                let vals = [self.v[b][0], self.v[b][1], self.dd[b], self.dd_per_mu[b]];
+                let vals = [self.p.v[b][0], self.p.v[b][1], self.p.dd[b], self.p.dd_per_mu[b]];
                 for i in 0..3 {
                     for j in 0..3 {
                         m[i][j] += w * basis[i] * basis[j];

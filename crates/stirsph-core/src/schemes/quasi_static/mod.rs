@@ -113,6 +113,15 @@ pub struct QsProfile {
 pub struct QsCache {
     pub lin: LinearSolver,
     pub snapshot: Option<Snapshot>,
+    /// What the last solve left for the steps until the next one.
+    pub last: LastSolve,
+    /// Lists of the advection steps (heat, shifting), kept with a Verlet skin.
+    pub step_lists: Option<NeighborCache>,
+}
+
+/// The last solve's outputs that the steps until the next solve use, and the counters.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+pub struct LastSolve {
     pub since_solve: u64,
     pub stats: QsStats,
     /// Loads of the last solve (torque, force, power), heating per volume of each particle.
@@ -127,8 +136,6 @@ pub struct QsCache {
     pub heat_rate_max: f64,
     /// Per workpiece particle, conduction minus losses of the last sub-step (K/s).
     pub cond_rate: Vec<f64>,
-    /// Lists of the advection steps (heat, shifting), kept with a Verlet skin.
-    pub step_lists: Option<NeighborCache>,
 }
 
 /// The part of `QsCache` a checkpoint stores: with the physical state it determines the rest
@@ -138,46 +145,16 @@ pub struct QsCache {
 pub struct QsCheckpoint {
     pub lin: LinearSolverState,
     pub snapshot: Option<SnapshotParts>,
-    pub since_solve: u64,
-    pub stats: QsStats,
-    pub loads: Loads,
-    pub dd: Vec<f64>,
-    pub q: Vec<f64>,
-    pub mu_solve: Vec<f64>,
-    pub heat_rate_max: f64,
-    pub cond_rate: Vec<f64>,
+    pub last: LastSolve,
 }
 
 impl QsCache {
     pub fn checkpoint(&self) -> QsCheckpoint {
-        QsCheckpoint {
-            lin: self.lin.state(),
-            snapshot: self.snapshot.as_ref().map(Snapshot::parts),
-            since_solve: self.since_solve,
-            stats: self.stats.clone(),
-            loads: self.loads,
-            dd: self.dd.clone(),
-            q: self.q.clone(),
-            mu_solve: self.mu_solve.clone(),
-            heat_rate_max: self.heat_rate_max,
-            cond_rate: self.cond_rate.clone(),
-        }
+        QsCheckpoint { lin: self.lin.state(), snapshot: self.snapshot.as_ref().map(Snapshot::parts), last: self.last.clone() }
     }
 
     pub fn restore(model: &Model, c: QsCheckpoint) -> Result<QsCache, String> {
-        Ok(QsCache {
-            lin: LinearSolver::from_state(c.lin)?,
-            snapshot: c.snapshot.map(|p| Snapshot::from_parts(model, p)),
-            since_solve: c.since_solve,
-            stats: c.stats,
-            loads: c.loads,
-            dd: c.dd,
-            q: c.q,
-            mu_solve: c.mu_solve,
-            heat_rate_max: c.heat_rate_max,
-            cond_rate: c.cond_rate,
-            step_lists: None,
-        })
+        Ok(QsCache { lin: LinearSolver::from_state(c.lin)?, snapshot: c.snapshot.map(|p| Snapshot::from_parts(model, p)), last: c.last, step_lists: None })
     }
 }
 
@@ -187,7 +164,7 @@ fn centre(model: &Model, t: f64) -> [f64; 2] {
 
 /// Solves the flow at the current state and stores the snapshot.
 pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache) -> Result<Loads, String> {
-    if cache.stats.solves % REORDER_EVERY_SOLVES == 0 && !st.work.is_empty() {
+    if cache.last.stats.solves % REORDER_EVERY_SOLVES == 0 && !st.work.is_empty() {
         let grid = CellGrid::build(&st.work.x, model.kernel.support_radius(), model.periodic);
         let perm = grid.sorted_indices().to_vec();
         st.work.permute(&perm);
@@ -200,8 +177,8 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
             cache.lin.last_x = x;
         }
         cache.lin.invalidate();
-        if cache.cond_rate.len() == perm.len() {
-            cache.cond_rate = perm.iter().map(|&p| cache.cond_rate[p as usize]).collect();
+        if cache.last.cond_rate.len() == perm.len() {
+            cache.last.cond_rate = perm.iter().map(|&p| cache.last.cond_rate[p as usize]).collect();
         }
         if let Some(c) = cache.step_lists.as_mut() {
             c.invalidate();
@@ -209,7 +186,7 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     }
     let t_nb = std::time::Instant::now();
     let nb = neighbors::build(model, &st.work, &st.tool, &st.wall, false);
-    cache.stats.profile.solve_neighbours_s += t_nb.elapsed().as_secs_f64();
+    cache.last.stats.profile.solve_neighbours_s += t_nb.elapsed().as_secs_f64();
     let time = st.time;
     let f = {
         let State { work, tool, wall, .. } = st;
@@ -217,36 +194,36 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
         let bd = Boundaries { tool, wall, pin, walls: model.walls };
         solve_flow(model, q, time, work, &bd, &nb, &mut cache.lin)?
     };
-    cache.stats.solves += 1;
-    cache.stats.picard_iterations += f.report.picard_iterations;
+    cache.last.stats.solves += 1;
+    cache.last.stats.picard_iterations += f.report.picard_iterations;
     if !f.report.converged {
-        cache.stats.picard_unconverged += 1;
+        cache.last.stats.picard_unconverged += 1;
     }
-    cache.stats.factorisations = cache.lin.factorisations;
-    cache.stats.reused_solves = cache.lin.reused;
-    cache.stats.richardson_iterations = cache.lin.iterations;
-    cache.stats.ldlt_solves = cache.lin.ldlt_solves;
-    cache.stats.ldlt_factorisations = cache.lin.ldlt_factorisations;
-    cache.stats.ldlt_reused = cache.lin.ldlt_reused;
-    cache.stats.krylov_iterations = cache.lin.krylov_iterations;
-    cache.stats.symbolic_reused = cache.lin.symbolic_reused;
-    cache.stats.lu_fallbacks = cache.lin.lu_fallbacks;
-    cache.stats.lu_direct = cache.lin.lu_direct;
-    cache.stats.solve_wall_s += f.report.wall_s;
-    cache.stats.profile.operators_s += f.report.operators_s;
-    cache.stats.profile.linear_solve_s += f.report.linear_solve_s;
-    cache.stats.profile.loads_s += f.report.loads_s;
-    cache.stats.last = f.report.clone();
+    cache.last.stats.factorisations = cache.lin.factorisations;
+    cache.last.stats.reused_solves = cache.lin.reused;
+    cache.last.stats.richardson_iterations = cache.lin.iterations;
+    cache.last.stats.ldlt_solves = cache.lin.ldlt_solves;
+    cache.last.stats.ldlt_factorisations = cache.lin.ldlt_factorisations;
+    cache.last.stats.ldlt_reused = cache.lin.ldlt_reused;
+    cache.last.stats.krylov_iterations = cache.lin.krylov_iterations;
+    cache.last.stats.symbolic_reused = cache.lin.symbolic_reused;
+    cache.last.stats.lu_fallbacks = cache.lin.lu_fallbacks;
+    cache.last.stats.lu_direct = cache.lin.lu_direct;
+    cache.last.stats.solve_wall_s += f.report.wall_s;
+    cache.last.stats.profile.operators_s += f.report.operators_s;
+    cache.last.stats.profile.linear_solve_s += f.report.linear_solve_s;
+    cache.last.stats.profile.loads_s += f.report.loads_s;
+    cache.last.stats.last = f.report.clone();
     let t_snap = std::time::Instant::now();
     let q: Vec<f64> = f.heating.clone();
     cache.snapshot = Some(Snapshot::new(model, centre(model, st.time), [&st.work, &st.tool, &st.wall], &q, &st.work.mu));
-    cache.heat_rate_max = net_rate_max(model, &st.work, &cache.cond_rate, &q);
-    cache.q = q;
-    cache.mu_solve = st.work.mu.clone();
-    cache.dd = f.dd;
-    cache.loads = f.loads;
-    cache.stats.profile.snapshot_s += t_snap.elapsed().as_secs_f64();
-    cache.since_solve = 0;
+    cache.last.heat_rate_max = net_rate_max(model, &st.work, &cache.last.cond_rate, &q);
+    cache.last.q = q;
+    cache.last.mu_solve = st.work.mu.clone();
+    cache.last.dd = f.dd;
+    cache.last.loads = f.loads;
+    cache.last.stats.profile.snapshot_s += t_snap.elapsed().as_secs_f64();
+    cache.last.since_solve = 0;
     Ok(f.loads)
 }
 
@@ -273,14 +250,14 @@ fn place_boundaries(model: &Model, st: &mut State, t: f64) {
 /// no particle's temperature, hence viscosity, changes by more than heating_dT_max over a step;
 /// the heating alone is self-limiting within the step, `heat.rs`).
 pub fn time_step(model: &Model, q: &QuasiStatic, cache: &QsCache) -> (f64, usize) {
-    let vmax = cache.snapshot.as_ref().map(|s| s.vmax).unwrap_or(0.0);
+    let vmax = cache.snapshot.as_ref().map(|s| s.p.vmax).unwrap_or(0.0);
     let mut adv = if vmax > 0.0 { q.advection_cfl * model.h / vmax } else { f64::INFINITY };
     if let Some(pin) = model.pin {
         if pin.motion.omega != 0.0 {
             adv = adv.min(q.advection_angle_max / pin.motion.omega.abs());
         }
     }
-    let heat = if cache.heat_rate_max > 0.0 { q.heating_dt_max / cache.heat_rate_max } else { f64::INFINITY };
+    let heat = if cache.last.heat_rate_max > 0.0 { q.heating_dt_max / cache.last.heat_rate_max } else { f64::INFINITY };
     if heat < adv {
         (heat, 5)
     } else {
@@ -298,7 +275,7 @@ fn net_rate_max(model: &Model, work: &crate::particles::ParticleSet, cond: &[f64
 /// Re-solves the flow when it is due (called before the time step is chosen, so that the
 /// heating limit sees the heating of the new solve).
 pub fn prepare(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache) -> Result<(), String> {
-    if cache.snapshot.is_none() || cache.since_solve >= q.refresh_every || (q.refresh_mu_change > 0.0 && mu_changed(model, st, cache) > q.refresh_mu_change) {
+    if cache.snapshot.is_none() || cache.last.since_solve >= q.refresh_every || (q.refresh_mu_change > 0.0 && mu_changed(model, st, cache) > q.refresh_mu_change) {
         refresh(model, q, st, cache)?;
     }
     Ok(())
@@ -308,14 +285,14 @@ pub fn prepare(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
 fn mu_changed(model: &Model, st: &State, cache: &QsCache) -> f64 {
     use rayon::prelude::*;
     let w = &st.work;
-    if cache.mu_solve.len() != w.len() {
+    if cache.last.mu_solve.len() != w.len() {
         return f64::INFINITY;
     }
     (0..w.len())
         .into_par_iter()
         .map(|a| {
             let mu = model.law.mu_at(w.temp[a], w.strain_rate[a], w.x[a]);
-            ((mu - cache.mu_solve[a]) / cache.mu_solve[a]).abs()
+            ((mu - cache.last.mu_solve[a]) / cache.last.mu_solve[a]).abs()
         })
         .reduce(|| 0.0, f64::max)
 }
@@ -332,16 +309,16 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     let before = lists.builds;
     let tool_thermal = model.tool_thermal.is_some();
     lists.get(model, &st.work, &st.tool, &st.wall, tool_thermal);
-    cache.stats.profile.step_neighbour_builds += lists.builds - before;
+    cache.last.stats.profile.step_neighbour_builds += lists.builds - before;
     let nb = lists.get(model, &st.work, &st.tool, &st.wall, tool_thermal);
-    cache.stats.profile.step_neighbours_s += t_nb.elapsed().as_secs_f64();
+    cache.last.stats.profile.step_neighbours_s += t_nb.elapsed().as_secs_f64();
     // First stage of the midpoint rule and the heating of each particle, sampled together at the
     // start of the step in the pin's frame.
     let t_s = clock();
     let c0 = centre(model, t0);
     let first = advection::sample_all(model, &snap, &st.work.x, c0);
     let first_tracer = if st.tracer.is_empty() { Vec::new() } else { advection::sample_all(model, &snap, &st.tracer.x, c0) };
-    cache.stats.profile.sampling_s += t_s.elapsed().as_secs_f64();
+    cache.last.stats.profile.sampling_s += t_s.elapsed().as_secs_f64();
     // Heating of each particle (`advection::heating_viscosity`): right after the solve its own
     // beta 2 mu D:D and mu; else the power density q_loc the solve had where the particle now is
     // (sampled in the pin's frame) with the viscosity mu_loc the solve had there. `heat.rs`
@@ -351,11 +328,11 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     // layer's strain rate at its own, 100x larger, viscosity).
     let t_h = clock();
     let law = &model.law;
-    let fresh = cache.since_solve == 0;
+    let fresh = cache.last.since_solve == 0;
     let (heat_q, heat_mu): (Vec<f64>, Vec<f64>) = if fresh {
-        (cache.q.clone(), cache.mu_solve.clone())
+        (cache.last.q.clone(), cache.last.mu_solve.clone())
     } else {
-        first.iter().zip(&cache.mu_solve).map(|(f, &mu_own)| (f.1[0], advection::heating_viscosity(f.1, mu_own))).unzip()
+        first.iter().zip(&cache.last.mu_solve).map(|(f, &mu_own)| (f.1[0], advection::heating_viscosity(f.1, mu_own))).unzip()
     };
     for a in 0..st.work.len() {
         st.work.mu[a] = law.mu_at(st.work.temp[a], st.work.strain_rate[a], st.work.x[a]);
@@ -365,12 +342,12 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     let tool = th.as_ref().map(|c| heat::ToolStep { set: &mut st.tool, nb, c });
     let hs = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, &heat_q, &heat_mu, tool, dt);
     let (heat, loss) = (hs.heat, hs.loss);
-    cache.heat_rate_max = net_rate_max(model, &st.work, &hs.cond_rate, &hs.q_last);
-    cache.cond_rate = hs.cond_rate;
-    cache.stats.profile.heat_s += t_h.elapsed().as_secs_f64();
+    cache.last.heat_rate_max = net_rate_max(model, &st.work, &hs.cond_rate, &hs.q_last);
+    cache.last.cond_rate = hs.cond_rate;
+    cache.last.stats.profile.heat_s += t_h.elapsed().as_secs_f64();
     let t_sh = clock();
     let shift = advection::plan_shift(model, q.shifting, dt, &st.work, &weights, &nb.ww, &first);
-    cache.stats.profile.shifting_s += t_sh.elapsed().as_secs_f64();
+    cache.last.stats.profile.shifting_s += t_sh.elapsed().as_secs_f64();
     // Advection, shifting.
     let t_a = clock();
     let c_mid = centre(model, t0 + 0.5 * dt);
@@ -380,11 +357,11 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
         let v = advection::advect(model, &snap, &mut st.tracer, dt, &first_tracer, c_mid);
         st.tracer.v = v;
     }
-    cache.stats.profile.advection_s += t_a.elapsed().as_secs_f64();
+    cache.last.stats.profile.advection_s += t_a.elapsed().as_secs_f64();
     let c1 = centre(model, t1);
     advection::apply_shift(model, &mut st.work, &shift, c1);
-    cache.stats.pin_corrections += advection::keep_out_of_pin(model, &mut st.work, c1);
-    cache.stats.pin_corrections_tracers += advection::keep_out_of_pin(model, &mut st.tracer, c1);
+    cache.last.stats.pin_corrections += advection::keep_out_of_pin(model, &mut st.work, c1);
+    cache.last.stats.pin_corrections_tracers += advection::keep_out_of_pin(model, &mut st.tracer, c1);
     cache.step_lists = Some(lists);
     place_boundaries(model, st, t1);
     {
@@ -394,7 +371,7 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
         }
     }
     cache.snapshot = Some(snap);
-    cache.since_solve += 1;
+    cache.last.since_solve += 1;
     st.time = t1;
     st.steps += 1;
     // Between solves the field is frozen and the material softens: its dissipation is the
@@ -404,9 +381,9 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     // step right after a solve too: its heating also falls with mu(T) in the sub-steps where a
     // particle softens (with its loads left at the solve's, V8-qs at dx = 0.8 mm gave heat /
     // (beta work) - 1 = -3.8e-3 instead of -1.8e-3, the same with a solve every step).
-    let mut loads = cache.loads;
-    if cache.loads.heat > 0.0 {
-        let r = (heat / cache.loads.heat).min(1.0);
+    let mut loads = cache.last.loads;
+    if cache.last.loads.heat > 0.0 {
+        let r = (heat / cache.last.loads.heat).min(1.0);
         loads.power *= r;
         loads.torque *= r;
         loads.force = scale(loads.force, r);

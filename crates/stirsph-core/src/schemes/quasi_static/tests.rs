@@ -42,7 +42,7 @@ pub fn couette_errors(sim: &Simulation, exact: impl Fn(f64) -> f64) -> (f64, f64
         n2 += vol * ue * ue;
         ur = ur.max((x[0] * w.v[i][0] + x[1] * w.v[i][1]).abs() / r / (W * R1));
     }
-    let lab = sim.qs.as_ref().unwrap().stats.last.torque_lab;
+    let lab = sim.qs.as_ref().unwrap().last.stats.last.torque_lab;
     ((e2 / n2).sqrt(), sim.loads.torque, lab, ur)
 }
 
@@ -56,7 +56,7 @@ fn v4_taylor_couette_in_one_solve() {
     let t_exact = 4.0 * std::f64::consts::PI * MU * W * R1 * R1 * R2 * R2 / (R2 * R2 - R1 * R1);
     for op in [ViscousOperator::Laplacian, ViscousOperator::FullStress, ViscousOperator::Central] {
         let sim = Simulation::new(annulus(2.5e-4, op)).unwrap();
-        let st = sim.qs.as_ref().unwrap().stats.clone();
+        let st = sim.qs.as_ref().unwrap().last.stats.clone();
         let (l2, t, t_lab, ur) = couette_errors(&sim, v4_exact);
         eprintln!("V4 {op:?}: n = {}, L2 = {l2:.4e}, torque = {t:.3} (exact {t_exact:.3}, err {:.3e}), lab-frame torque {t_lab:.3}, max u_r/(W R1) = {ur:.2e}, solves {}, residual {:.1e}, {:.3} s", sim.state.work.len(), (t - t_exact) / t_exact, st.solves, st.last.residual, st.solve_wall_s);
         eprintln!("   arms: x_a {:.3}, x_b {:.3}; heat/(beta W) = {:.3}", st.last.torque_arm_a, st.last.torque_arm_wall, sim.loads.heat / (sim.model.beta * W));
@@ -131,7 +131,7 @@ fn qs_convergence() {
             let sim = Simulation::new(annulus(dx, op)).unwrap();
             let (l2, t, t_lab, _) = couette_errors(&sim, v4_exact);
             let t_exact = 4.0 * std::f64::consts::PI * MU * W * R1 * R1 * R2 * R2 / (R2 * R2 - R1 * R1);
-            eprintln!("V4 {op:?} dx = {dx:e}: n = {}, L2 = {l2:.4e}, torque err {:.3e} (lab {t_lab:.2}), heat/(beta P) - 1 = {:.3e}, solve {:.2} s", sim.state.work.len(), t / t_exact - 1.0, sim.loads.heat / (sim.model.beta * sim.loads.power) - 1.0, sim.qs.as_ref().unwrap().stats.solve_wall_s);
+            eprintln!("V4 {op:?} dx = {dx:e}: n = {}, L2 = {l2:.4e}, torque err {:.3e} (lab {t_lab:.2}), heat/(beta P) - 1 = {:.3e}, solve {:.2} s", sim.state.work.len(), t / t_exact - 1.0, sim.loads.heat / (sim.model.beta * sim.loads.power) - 1.0, sim.qs.as_ref().unwrap().last.stats.solve_wall_s);
             if std::env::var_os("QS_CONV_PROFILE").is_some() {
                 let w = &sim.state.work;
                 let mut bins = [(0.0f64, 0.0f64, 0usize); 10];
@@ -319,7 +319,7 @@ fn heated_couette_against_finite_differences() {
 fn sampling_error(sim: &Simulation) -> f64 {
     let cache = sim.qs.as_ref().unwrap();
     let snap = cache.snapshot.as_ref().unwrap();
-    let c = snap.centre;
+    let c = snap.p.centre;
     let dx = sim.model.dx;
     let mut e: f64 = 0.0;
     for (i, x) in sim.state.work.x.iter().enumerate() {
@@ -328,7 +328,7 @@ fn sampling_error(sim: &Simulation) -> f64 {
         let (vm, _) = snap.sample_mls(&sim.model, p);
         e = e.max(norm([vg[0] - vm[0], vg[1] - vm[1]]));
     }
-    e / snap.vmax
+    e / snap.p.vmax
 }
 
 #[test]
@@ -602,7 +602,7 @@ fn shift_towards_the_pin_is_limited() {
 fn pressure_work_is_the_whole_energy_residual() {
     fn gap_of(sim: &Simulation, what: &str) -> f64 {
         let cache = sim.qs.as_ref().unwrap();
-        let (l, w) = (&cache.loads, cache.stats.last.pressure_work);
+        let (l, w) = (&cache.last.loads, cache.last.stats.last.pressure_work);
         let gap = l.heat / sim.model.beta - l.power - w.pressure_power;
         eprintln!(
             "{what}: heat/(beta P) - 1 = {:.3e}, pressure part {:.3e}, stabilisation {:.3e} ({:.3e} near the tool), gap {:.1e} of P",
@@ -637,7 +637,7 @@ fn pressure_work_is_the_whole_energy_residual() {
     c.material.viscosity = MU;
     c.thermal.h_edge = 0.0;
     let sim = Simulation::new(c).unwrap();
-    assert!(sim.qs.as_ref().unwrap().loads.power > 0.0);
+    assert!(sim.qs.as_ref().unwrap().last.loads.power > 0.0);
     gap_of(&sim, "plane Couette");
 }
 
