@@ -41,12 +41,16 @@ REGIME_DEFAULTS: dict[str, dict[str, Any]] = {
 LINE_TEMPLATE = "output.line"
 #: The case key that holds the list of sampling lines.
 LINES_KEY = "output.lines"
+#: The same for the probes (thermocouples fixed in the plate).
+PROBE_TEMPLATE = "output.probe"
+PROBES_KEY = "output.probes"
+#: Each list-of-tables key: (its template table, the keys each entry must set).
+TABLE_LISTS = {LINES_KEY: (LINE_TEMPLATE, ("name", "start", "end")),
+               PROBES_KEY: (PROBE_TEMPLATE, ("name", "position"))}
 
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
 _LINE_NAME_RE = re.compile(r"^[A-Za-z0-9_-]+$")
 _ABSOLUTE_ZERO_C = -273.15
-#: Keys each sampling line must set (their template defaults only show the form).
-_LINE_REQUIRED = ("name", "start", "end")
 
 
 class CaseError(Exception):
@@ -178,7 +182,7 @@ class NumberListRule:
 
 @dataclasses.dataclass(frozen=True)
 class TableListRule:
-    """A list of tables; the keys of each are checked by :func:`_check_lines`."""
+    """A list of tables; the keys of each are checked by :func:`_check_table_list`."""
 
     def check(self, value: Any) -> list:
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
@@ -248,11 +252,16 @@ class KeySpec:
 
 @dataclasses.dataclass(frozen=True)
 class Schema:
-    """The case schema: the case keys and tables, and the keys of one sampling line."""
+    """The case schema: the case keys and tables, and the keys of one entry of each list of
+    tables (``item_keys[LINES_KEY]``: one sampling line; ``item_keys[PROBES_KEY]``: a probe)."""
 
     keys: dict[str, KeySpec]
     tables: frozenset[str]
-    line_keys: dict[str, KeySpec]
+    item_keys: dict[str, dict[str, KeySpec]]
+
+    @property
+    def line_keys(self) -> dict[str, KeySpec]:
+        return self.item_keys[LINES_KEY]
 
     def defaults(self) -> dict:
         """The default case as a nested dict (a fresh copy)."""
@@ -335,15 +344,17 @@ def parse_schema(text: str, origin: str = "defaults.toml") -> tuple[dict[str, Ke
 @functools.lru_cache(maxsize=None)
 def _schema_at(path: str) -> Schema:
     specs, tables = parse_schema(Path(path).read_text(encoding="utf-8"), origin=path)
-    template = LINE_TEMPLATE + "."
-    line_keys = {}
-    for key, spec in list(specs.items()):
-        if key.startswith(template):
-            name = key[len(template):]
-            line_keys[name] = dataclasses.replace(spec, key=name)
-            del specs[key]
-    tables.discard(LINE_TEMPLATE)
-    return Schema(keys=specs, tables=frozenset(tables), line_keys=line_keys)
+    item_keys: dict[str, dict[str, KeySpec]] = {}
+    for list_key, (template_table, _) in TABLE_LISTS.items():
+        template = template_table + "."
+        item_keys[list_key] = {}
+        for key, spec in list(specs.items()):
+            if key.startswith(template):
+                name = key[len(template):]
+                item_keys[list_key][name] = dataclasses.replace(spec, key=name)
+                del specs[key]
+        tables.discard(template_table)
+    return Schema(keys=specs, tables=frozenset(tables), item_keys=item_keys)
 
 
 def load_schema(path: str | Path | None = None) -> Schema:
@@ -440,26 +451,29 @@ def _flatten_case(data: dict, schema: Schema, problems: list[str], prefix: str =
     return flat
 
 
-def _check_lines(lines: list, schema: Schema, problems: list[str]) -> list[dict]:
-    """Each sampling line checked against the [output.line] template, defaults filled in."""
+def _check_table_list(list_key: str, entries: list, schema: Schema,
+                      problems: list[str]) -> list[dict]:
+    """Each entry of a list of tables (sampling lines, probes) checked against its template
+    table, defaults filled in."""
+    keys, required = schema.item_keys[list_key], TABLE_LISTS[list_key][1]
     out = []
-    for i, entry in enumerate(lines):
-        where = f"{LINES_KEY}[{i}]"
-        line = {}
+    for i, entry in enumerate(entries):
+        where = f"{list_key}[{i}]"
+        item = {}
         for name, value in entry.items():
-            spec = schema.line_keys.get(name)
+            spec = keys.get(name)
             if spec is None:
-                close = _closest(name, schema.line_keys)
+                close = _closest(name, keys)
                 problems.append(_unknown(f"{where}.{name}", value, close and f"{where}.{close}"))
                 continue
             spec = dataclasses.replace(spec, key=f"{where}.{name}")
-            line[name] = _check_one(spec, value, problems)
-        for name in _LINE_REQUIRED:
+            item[name] = _check_one(spec, value, problems)
+        for name in required:
             if name not in entry:
-                spec = schema.line_keys[name]
+                spec = keys[name]
                 problems.append(
                     f"{where}.{name}: missing; allowed {spec.allowed} (unit {spec.unit})")
-        out.append({k: line.get(k, copy.deepcopy(s.default)) for k, s in schema.line_keys.items()})
+        out.append({k: item.get(k, copy.deepcopy(s.default)) for k, s in keys.items()})
     return out
 
 
@@ -479,8 +493,8 @@ def _check_values(flat: dict, schema: Schema, problems: list[str], label: str = 
         local: list[str] = []
         spec = schema.keys[key]
         checked = _check_one(spec, value, local)
-        if key == LINES_KEY and not local:
-            checked = _check_lines(checked, schema, local)
+        if key in TABLE_LISTS and not local:
+            checked = _check_table_list(key, checked, schema, local)
         problems.extend(label + p for p in local)
         out[key] = checked
     return out
@@ -732,6 +746,16 @@ def _check_times(case: dict, schema: Schema, problems: list[str]) -> None:
         if line["start"] == line["end"]:
             problems.append(f"{where}.end = {format_value(line['end'])}: allowed a point other "
                             "than start (unit m)")
+    names = set()
+    for i, probe in enumerate(out["probes"]):
+        where, name = f"{PROBES_KEY}[{i}]", probe["name"]
+        if not _LINE_NAME_RE.match(name):
+            problems.append(f"{where}.name = {format_value(name)}: allowed a non-empty name of "
+                            "letters, digits, - and _ (unit -)")
+        elif name in names:
+            problems.append(f"{where}.name = {format_value(name)}: allowed a name no other probe "
+                            "has (unit -)")
+        names.add(name)
 
 
 def _check_temperatures(case: dict, schema: Schema, problems: list[str]) -> None:

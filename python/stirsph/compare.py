@@ -6,7 +6,7 @@ file of one folder against the other's, byte for byte, and ``summary.json`` key 
 the figures that measure the machine rather than the weld left out (:data:`TIMING_KEYS`: wall
 times and the per-part profiles).
 
-Compared: ``timeseries.csv``, ``line_*.csv``, the ``.pvd`` series and every ``vtu/*.vtu``
+Compared: ``timeseries.csv``, ``line_*.csv``, ``probe_*.csv``, the ``.pvd`` series and every ``vtu/*.vtu``
 frame, the PNG figures, ``case.resolved.toml`` past its comment header, and ``summary.json``
 less the timing keys. Not compared: ``run.log`` (it has clock times), ``checkpoint.*`` (a
 resumed run's last checkpoint is bitwise that of the uninterrupted run only if both stopped at
@@ -24,7 +24,7 @@ from typing import Any
 TIMING_KEYS = frozenset({"wall_time_s", "profile_s", "profile", "solve_wall_s", "wall_s",
                          "operators_s", "linear_solve_s", "loads_s"})
 #: Results that must be equal byte for byte.
-RESULT_PATTERNS = ("timeseries.csv", "line_*.csv", "*.pvd", "vtu/*.vtu", "figures/*.png")
+RESULT_PATTERNS = ("timeseries.csv", "line_*.csv", "probe_*.csv", "*.pvd", "vtu/*.vtu", "figures/*.png")
 
 
 def strip_timing(value: Any) -> Any:

@@ -6,6 +6,8 @@ A run folder holds:
 - ``run.log``: what happened, with times;
 - ``timeseries.csv``: one row of ``sim.diagnostics()`` per ``output.timeseries_interval``;
 - ``line_NAME.csv``: the sampling lines, one block of rows per sampling time;
+- ``probe_NAME.csv``: each probe of ``output.probes`` (a thermocouple fixed in the plate),
+  ``t_s,T_C`` at every time-series row (T_C empty while the point is inside the tool);
 - ``particles.pvd``: the ParaView series of every particle set (one block per set: part 0
   workpiece, 1 tool, 2 wall, 3 tracer), and ``workpiece.pvd``, ``tool.pvd``, ``wall.pvd``
   (``tracer.pvd`` where the scheme has tracers) for one set alone; frames in
@@ -23,8 +25,13 @@ A run folder holds:
   (2 pi R^2)), ``mu_first_layer_Pa_s``, ``T_first_layer_max_C``, ``l_wall_m`` (rim speed x
   that mu / wall shear: where dx is well above it, the wall layer is thinner than the spacing),
   ``dx_over_l_wall`` and ``l_floor_m`` (the same with the viscosity law's floor);
-- ``figures/``: ``mixing_t1.0s.png`` etc. at ``output.mixing_times``, ``temperature_end.png``
-  and ``line_NAME.png`` at the end.
+- ``figures/``: ``mixing_t1.0s.png`` etc. at ``output.mixing_times``, ``temperature_end.png``,
+  ``line_NAME.png`` and ``thermal_cycles.png`` (the probes) at the end.
+
+``summary.json`` also quotes the loads as engineers do (``loads``: means over the last
+``output.load_window`` of the solved fields, per unit thickness and for the plate's thickness,
+the heat input per weld length; :mod:`stirsph.post.loads`) and each probe's peak temperature
+and its time (``probes``).
 
 VTU layout: each particle set has its own frames (not one file with a ``set`` field), because
 the sets carry different fields and sizes; ``particles.pvd`` gathers them as the parts of one
@@ -63,6 +70,7 @@ from .case import CaseError, core_json, line_times, load_case, resolved_toml
 TIMESERIES_COLUMNS = ("t_s", "T_max_C", "heat_W_per_m", "loss_W_per_m", "stored_J_per_m",
                       "torque_N_m_per_m", "force_x_N_per_m", "force_y_N_per_m")
 LINE_COLUMNS = ("t_s", "x_m", "y_m", "T_C", "vx_m_s", "vy_m_s", "p_Pa", "mu_Pa_s")
+PROBE_COLUMNS = ("t_s", "T_C")
 SAMPLE_KEYS = LINE_COLUMNS[3:]
 PARTICLE_SETS = ("workpiece", "tool", "wall", "tracer")
 ALL_SETS_PVD = "particles.pvd"
@@ -271,6 +279,8 @@ class Driver:
         self.columns = list(TIMESERIES_COLUMNS)
         self.rows: list[dict] = []
         self.lines: list[list[list[float]]] = [[] for _ in case["output"]["lines"]]
+        self.probes: list[dict] = list(case["output"].get("probes", []))
+        self.probe_rows: list[list[list[float]]] = [[] for _ in self.probes]
         self.series = {name: sio.VtuSeries(out_dir, name) for name in PARTICLE_SETS}
         self.warnings: list[str] = []
         self.melt_warned = False
@@ -295,6 +305,10 @@ class Driver:
             _, rows = sio.read_csv(self.out_dir / f"line_{line['name']}.csv")
             self.lines[i] = [[sio.cell_float(c) for c in r] for r in rows
                              if sio.cell_float(r[0]) <= t_c]
+        for i, probe in enumerate(self.probes):
+            _, rows = sio.read_csv(self.out_dir / f"probe_{probe['name']}.csv")
+            self.probe_rows[i] = [[sio.cell_float(c) for c in r] for r in rows
+                                  if sio.cell_float(r[0]) <= t_c]
         for series in self.series.values():
             series.load(t_c)
         self.warnings = list(info.get("warnings", []))
@@ -308,6 +322,12 @@ class Driver:
         row = dict(self.sim.diagnostics())
         self.columns.extend(k for k in row if k not in self.columns)
         self.rows.append(row)
+        if self.probes:
+            points = np.array([p["position"] for p in self.probes], dtype=float)
+            T = np.asarray(self.sim.sample(points)["T_C"], dtype=float)
+            t = float(row.get("t_s", self.sim.time))
+            for i in range(len(self.probes)):
+                self.probe_rows[i].append([t, float(T[i])])
         T_max, T_melt = row.get("T_max_C"), self.case["material"]["T_melt_C"]
         if T_max is not None and T_max > T_melt:
             self.warn_melt(float(T_max), float(row.get("t_s", self.sim.time)))
@@ -351,8 +371,10 @@ class Driver:
         sio.write_csv(self.out_dir / f"line_{name}.csv", LINE_COLUMNS, self.lines[i])
 
     def flush(self) -> None:
-        """Rewrites the time series (atomically)."""
+        """Rewrites the time series and the probes (atomically)."""
         sio.write_csv(self.out_dir / TIMESERIES, self.columns, self.rows)
+        for probe, rows in zip(self.probes, self.probe_rows):
+            sio.write_csv(self.out_dir / f"probe_{probe['name']}.csv", PROBE_COLUMNS, rows)
 
     def checkpoint(self) -> None:
         """Flushes the outputs, then writes the core's state with the driver's record in it (one
@@ -413,6 +435,11 @@ class Driver:
                       for tt in dict.fromkeys(data[:, 0])]
             line_figure(self.out_dir / FIGURES / f"line_{line['name']}.png", line["name"],
                         line["start"], line["end"], curves)
+        if self.probes:
+            from .post.thermal_cycles import thermal_cycles_figure
+
+            thermal_cycles_figure(self.out_dir / FIGURES / "thermal_cycles.png", self.probes,
+                                  self.probe_rows)
 
     # ---- the loop ----------------------------------------------------------------------------
 
@@ -478,7 +505,7 @@ class Driver:
         self.flush()
         if self.case["output"]["figures"]:
             self.end_figures()
-        extra = {}
+        extra = self.engineering_summary()
         layer = self.pin_wall_layer()
         if layer is not None:
             extra["pin_wall_layer"] = layer.as_json()
@@ -487,6 +514,21 @@ class Driver:
         self.log.info(f"done at t = {self.sim.time:g} s: {self.sim.steps} steps, "
                       f"{summary['wall_time_s']:.1f} s wall time")
         return summary
+
+    def engineering_summary(self) -> dict:
+        """``loads`` (window means of the solved loads, heat input; :mod:`stirsph.post.loads`)
+        and ``probes`` (each probe's peak temperature and its time)."""
+        from .post.loads import window_loads
+        from .post.thermal_cycles import peak
+
+        out: dict = {}
+        loads = window_loads(self.rows, self.case)
+        if loads is not None:
+            out["loads"] = loads
+        if self.probes:
+            out["probes"] = {p["name"]: peak(rows) for p, rows in zip(self.probes,
+                                                                      self.probe_rows)}
+        return out
 
     def pin_wall_layer(self):
         """The pin's wall layer at the end (:mod:`stirsph.post.wall_layer`) of a weld (domain
@@ -532,13 +574,13 @@ def _clear_previous(out_dir: Path) -> None:
     """Removes the files an earlier run wrote in ``out_dir`` (only stirsph's own file names)."""
     for name in (RESOLVED_CASE, LOG, TIMESERIES, SUMMARY, sio.CHECKPOINT_BIN, sio.CHECKPOINT_JSON):
         (out_dir / name).unlink(missing_ok=True)
-    for pattern in ["line_*.csv", ALL_SETS_PVD] + [f"{s}.pvd" for s in PARTICLE_SETS]:
+    for pattern in ["line_*.csv", "probe_*.csv", ALL_SETS_PVD] + [f"{s}.pvd" for s in PARTICLE_SETS]:
         for path in out_dir.glob(pattern):
             path.unlink()
     for s in PARTICLE_SETS:
         for path in (out_dir / "vtu").glob(f"{s}_*.vtu"):
             path.unlink()
-    for pattern in ("mixing_t*s.png", "temperature_end.png", "line_*.png"):
+    for pattern in ("mixing_t*s.png", "temperature_end.png", "line_*.png", "thermal_cycles.png"):
         for path in (out_dir / FIGURES).glob(pattern):
             path.unlink()
     for folder in (out_dir / "vtu", out_dir / FIGURES):

@@ -145,6 +145,18 @@ impl Simulation {
             d.set_item("stabilisation_power_W_per_m", w.stabilisation_power)?;
             d.set_item("stabilisation_near_tool_W_per_m", w.stabilisation_power_near_tool)?;
         }
+        // The loads of the last solved field, unscaled (between velocity solves the rows' loads
+        // are the last solve's scaled by the heating, `schemes/quasi_static/mod.rs`); the
+        // explicit scheme's loads are solved at every step.
+        let (t_solve, solved) = match &s.qs {
+            Some(qs) => (qs.last.time, qs.last.loads),
+            None => (s.state.time, s.loads),
+        };
+        d.set_item("solve_t_s", t_solve)?;
+        d.set_item("solve_torque_N_m_per_m", solved.torque)?;
+        d.set_item("solve_power_W_per_m", solved.power)?;
+        d.set_item("solve_force_x_N_per_m", solved.force[0])?;
+        d.set_item("solve_force_y_N_per_m", solved.force[1])?;
         d.set_item("dt_s", s.last_dt)?;
         d.set_item("dt_limit", LIMITS[s.last_limit])?;
         Ok(d)

@@ -122,6 +122,8 @@ pub struct QsCache {
 /// The last solve's outputs that the steps until the next solve use, and the counters.
 #[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct LastSolve {
+    /// Time of the last solve (s): the loads below are those of the field solved then.
+    pub time: f64,
     pub since_solve: u64,
     pub stats: QsStats,
     /// Loads of the last solve (torque, force, power), heating per volume of each particle.
@@ -224,6 +226,7 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     cache.last.loads = f.loads;
     cache.last.stats.profile.snapshot_s += t_snap.elapsed().as_secs_f64();
     cache.last.since_solve = 0;
+    cache.last.time = st.time;
     Ok(f.loads)
 }
 

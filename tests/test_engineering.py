@@ -1,0 +1,124 @@
+"""What a welding engineer reads off a run (issue #17): probes fixed in the plate, the loads
+quoted as window means of the solved fields, the heat input per weld length."""
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from stirsph import io as sio
+from stirsph.case import CaseError, load_case
+from stirsph.cli import main
+from stirsph.post.loads import window_loads
+
+ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+
+
+def _case(window=0.3, speed=2e-3, omega=20.0, thickness=5e-3):
+    return {"output": {"load_window": window},
+            "tool": {"travel_speed": speed, "angular_velocity": omega},
+            "thermal": {"thickness": thickness}}
+
+
+def test_window_means_count_each_solved_field_once():
+    """Rows every 0.1 s; solves at 0.6 (seen by two rows) and 0.8 s, and rows scaled between
+    solves (their own torque column differs): only the solved values enter, once each; the heat
+    rate is the ledger's difference over the window."""
+    rows = []
+    for k, (t, ts, tq) in enumerate([(0.5, 0.4, 9.0), (0.6, 0.6, 10.0), (0.7, 0.6, 10.0),
+                                     (0.8, 0.8, 14.0)]):
+        rows.append({"t_s": t, "solve_t_s": ts, "solve_torque_N_m_per_m": tq,
+                     "torque_N_m_per_m": 0.5 * tq, "solve_power_W_per_m": 20.0 * tq,
+                     "solve_force_x_N_per_m": 1.0, "solve_force_y_N_per_m": -2.0,
+                     "heat_J_per_m": 100.0 * t * t, "dt_limit": "advection"})
+    out = window_loads(rows, _case(window=0.25))
+    assert out["window_s"] == [pytest.approx(0.55), 0.8]
+    assert out["solves"] == 2
+    assert out["torque_N_m_per_m"] == pytest.approx(12.0, rel=1e-15)
+    assert out["power_W_per_m"] == pytest.approx(240.0, rel=1e-15)
+    assert out["heat_W_per_m"] == pytest.approx(100.0 * (0.64 - 0.36) / 0.2, rel=1e-12)
+    assert out["torque_N_m"] == pytest.approx(12.0 * 5e-3)
+    assert out["heat_input_J_per_m_per_m"] == pytest.approx(240.0 / 2e-3)
+    assert out["heat_input_J_per_mm"] == pytest.approx(240.0 * 5e-3 / 2e-3 / 1000.0)
+    assert out["rpm"] == pytest.approx(20.0 * 60.0 / (2 * math.pi))
+    assert out["travel_speed_mm_per_min"] == pytest.approx(120.0)
+    # Rows read back from a CSV (text) give the same figures.
+    text = [{k: sio.format_cell(v) for k, v in r.items()} for r in rows]
+    assert window_loads(text, _case(window=0.25)) == out
+    # Without travel there is no heat input per length.
+    assert "heat_input_J_per_mm" not in window_loads(rows, _case(speed=0.0))
+    assert window_loads([], _case()) is None
+
+
+def test_bad_probes_are_refused_with_the_key(tmp_path):
+    case = tmp_path / "c.toml"
+    case.write_text('[[output.probes]]\nname = "p"\n'
+                    '[[output.probes]]\nname = "q"\nposition = [0.01, 0.01]\nbogus = 1\n')
+    with pytest.raises(CaseError) as e:
+        load_case(case)
+    text = "\n".join(e.value.problems)
+    assert "output.probes[0].position: missing; allowed list of 2 numbers (unit m)" in text
+    assert "output.probes[1].bogus = 1: unknown key" in text
+    case.write_text('[[output.probes]]\nname = "a.b"\nposition = [0.01, 0.01]\n'
+                    '[[output.probes]]\nname = "p"\nposition = [0.01, 0.01]\n'
+                    '[[output.probes]]\nname = "p"\nposition = [0.02, 0.01]\n')
+    with pytest.raises(CaseError) as e:
+        load_case(case)
+    text = "\n".join(e.value.problems)
+    assert 'output.probes[0].name = "a.b": allowed a non-empty name of letters' in text
+    assert 'output.probes[2].name = "p": allowed a name no other probe has' in text
+    assert main(["run", str(case), "--dry-run"]) == 2
+
+
+@pytest.fixture(scope="module")
+def weld(tmp_path_factory):
+    """The paper-validation case (its three probes on B-B) at a coarse spacing, to 9 s."""
+    pytest.importorskip("stirsph._core")
+    out = tmp_path_factory.mktemp("weld") / "run"
+    assert main(["run", str(ROOT / "cases" / "paper-validation.toml"), "--out", str(out),
+                 "--quiet", "--set", "particles.dx=1.5e-3", "--set", "output.vtu_interval=0",
+                 "--set", "output.mixing_times=[9.0]"]) == 0
+    return out
+
+
+def test_probes_agree_with_the_line_through_them(weld):
+    """Each probe's T at 9 s equals the B-B line's at that point within 1 K (both are the SPH
+    interpolation of the same state), its file has a row per time-series row, and its peak is
+    in summary.json and not below its final temperature."""
+    summary = json.loads((weld / "summary.json").read_text())
+    case = load_case(weld / "case.resolved.toml")
+    _, ts = sio.read_csv(weld / "timeseries.csv")
+    _, line = sio.read_csv(weld / "line_BB.csv")
+    line = np.array([[sio.cell_float(c) for c in r] for r in line])
+    assert len(case["output"]["probes"]) == 3
+    for probe in case["output"]["probes"]:
+        _, rows = sio.read_csv(weld / f"probe_{probe['name']}.csv")
+        rows = np.array([[sio.cell_float(c) for c in r] for r in rows])
+        assert len(rows) == len(ts) and rows[-1, 0] == 9.0
+        x, y = probe["position"]
+        at = line[(line[:, 0] == 9.0) & np.isclose(line[:, 1], x) & np.isclose(line[:, 2], y)]
+        assert len(at) == 1, probe
+        assert abs(rows[-1, 1] - at[0, 3]) < 1.0, (probe["name"], rows[-1, 1], at[0, 3])
+        peak = summary["probes"][probe["name"]]
+        assert peak["T_peak_C"] == np.nanmax(rows[:, 1]) >= rows[-1, 1]
+        assert peak["T_peak_C"] > case["thermal"]["T0_C"] + 50.0, peak  # the pin passed by
+    assert (weld / "figures" / "thermal_cycles.png").is_file()
+
+
+def test_loads_are_quoted_over_the_window(weld):
+    summary = json.loads((weld / "summary.json").read_text())
+    loads = summary["loads"]
+    assert loads["window_s"] == [8.5, 9.0] and loads["solves"] >= 5
+    # The tool's power is its torque times the rotation plus the traverse force times the
+    # travel (the pin's rigid motion), per solved field, hence for their means.
+    omega, speed = 20.0, 2e-3
+    assert loads["power_W_per_m"] == pytest.approx(
+        loads["torque_N_m_per_m"] * omega + loads["force_x_N_per_m"] * speed, rel=1e-6)
+    # The ledger's heat generated over the window is beta x the tool's work over it (V8-qs, to
+    # its 1% bound); the solved fields' power is above that work rate, which between solves
+    # falls with the heating (schemes/quasi_static/mod.rs): 63.8 against 55.1 kW/m at this spacing
+    # (2026-12-20), the gap issue #18 asks to close.
+    assert loads["heat_W_per_m"] == pytest.approx(0.9 * loads["tool_work_rate_W_per_m"], rel=0.01)
+    assert loads["power_W_per_m"] > loads["tool_work_rate_W_per_m"]
