@@ -191,7 +191,10 @@ def test_sigkill_at_ten_random_moments_then_resume_is_bitwise_equal(cases, tmp_p
                 kills += 1
                 continue
             assert child.returncode == 0, err
-            break  # this folder's run ended before the next kill: go on in a new one
+            # This folder's run ended before its kill: go on in a new one, with the kills drawn
+            # over a shorter span (the machine got faster than the timed run).
+            compute *= 0.7
+            break
     assert kills == 10, f"{kills} kills in {launches} launches"
     for out in folders:
         last = subprocess.run(_cli("resume", str(out), "--quiet"), env=env, capture_output=True,

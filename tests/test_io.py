@@ -208,7 +208,9 @@ def test_run_writes_the_run_folder(tmp_path, stand_in_core):
                                                       (0.4, 0), (0.4, 1)]
 
     figures = sorted(p.name for p in (out / "figures").iterdir())
-    assert figures == ["line_A-A.png", "mixing_t0.2s.png", "temperature_end.png"]
+    assert figures == ["line_A-A.png", "mixing_t0.2s.png", "temperature_end.png",
+                       "velocity_end.png"]
+    assert (out / "report.html").is_file()
     assert json.loads((out / "checkpoint.json").read_text())["time_s"] == 0.4
     assert "done at t = 0.4 s" in (out / "run.log").read_text()
     assert not leftovers(out)
@@ -334,7 +336,7 @@ def test_real_core_run_interrupt_and_resume(tmp_path, monkeypatch, write_case):
     summary = json.loads((whole / "summary.json").read_text())
     assert summary["status"] == "done" and summary["steps"] > 0
     assert sorted(p.name for p in (whole / "figures").iterdir()) == [
-        "line_A-A.png", "mixing_t1e-09s.png", "temperature_end.png"]
+        "line_A-A.png", "mixing_t1e-09s.png", "temperature_end.png", "velocity_end.png"]
     assert [t for t, _ in sio.read_pvd(whole / "wall.pvd")] == [0.0, 1e-9, 2e-9]
 
     wrapped = types.SimpleNamespace(Simulation=lambda js: Interrupting(core.Simulation(js)),

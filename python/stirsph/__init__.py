@@ -30,5 +30,6 @@ def _version() -> str:
 __version__ = _version()
 
 from .case import CaseError, load_case  # noqa: E402  (after __version__, which case users read)
+from .sweep import sweep  # noqa: E402  (process windows; imports Dask only when it runs)
 
-__all__ = ["CaseError", "load_case", "__version__"]
+__all__ = ["CaseError", "load_case", "sweep", "__version__"]

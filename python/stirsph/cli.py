@@ -3,13 +3,15 @@
     stirsph run CASE.toml [--out DIR] [--set section.key=value ...] [--dry-run] [--quiet]
     stirsph resume RUN_DIR [--quiet]
     stirsph compare RUN_A RUN_B
+    stirsph sweep CASE.toml --grid section.key=v1,v2,... [--grid ...] [--set ...]
+                  [--scheduler ADDRESS] [--workers N] [--out DIR]
     stirsph materials
     stirsph verify [NAME ...] [--fine] [--out DIR] [--no-run] [--docs]
 
 Exit codes: 0 done; 1 internal error (such as a core that is not built); 2 bad input or usage
 (the message on stderr, no traceback); 3 unstable or not converged (the diagnosis on stderr,
 the last good checkpoint kept); 4 ``stirsph verify`` with a bound missed; 5 ``stirsph compare``
-found a difference; 130 after SIGINT and
+found a difference; ``stirsph sweep``: 0 every cell done, 3 some cell not; 130 after SIGINT and
 143 after SIGTERM (the outputs written so far stay valid, and ``stirsph resume`` continues).
 """
 
@@ -85,6 +87,33 @@ def build_parser() -> argparse.ArgumentParser:
                      help="then write docs/validation.md (and docs/validation/) from the reports; "
                           "with NAMEs, only those cases' rows and sections are replaced")
     ver.set_defaults(func=cmd_verify)
+
+    swp = sub.add_parser(
+        "sweep", help="run every combination of a grid of case values (a process window) on Dask",
+        description="Run every combination of the --grid values as an ordinary run folder under "
+        "DIR, each as `stirsph run CASE --set ... --quiet` would (with RAYON_NUM_THREADS=1 unless "
+        "it is set), as Dask tasks: on a local cluster of the machine's cores, or on the Dask "
+        "scheduler at ADDRESS. Resumable: done cells of the same case are kept, interrupted ones "
+        "resumed from their checkpoint. Writes DIR/sweep.csv (one row per cell) and maps of T_max, "
+        "each probe's peak T, torque, power and heat input against the swept keys (1 or 2 keys), "
+        "the cells that reached T_melt marked. Exit code 0 when every cell is done, 3 when some "
+        "cell failed, 2 for bad input (nothing run).",
+        epilog="example: stirsph sweep cases/paper-validation.toml --grid "
+        "tool.angular_velocity=20,40,60 --grid tool.travel_speed=1e-3,2e-3")
+    swp.add_argument("case", metavar="CASE.toml", help="the case file")
+    swp.add_argument("--grid", metavar="section.key=v1,v2,...", action="append", default=[],
+                     required=True, help="a swept key and its values (each read as --set reads "
+                     "it; commas inside [...] do not split); repeat for each key")
+    swp.add_argument("--set", dest="overrides", metavar="section.key=value", action="append",
+                     default=[], help="override a case key in every cell; may be repeated")
+    swp.add_argument("--scheduler", metavar="ADDRESS",
+                     help="run on the Dask scheduler at ADDRESS (e.g. tcp://head:8786; its "
+                     "workers need stirsph and the same paths) instead of a local cluster")
+    swp.add_argument("--workers", metavar="N", type=int,
+                     help="worker processes of the local cluster (default: the number of cores)")
+    swp.add_argument("--out", metavar="DIR", type=Path,
+                     help="sweep folder (default: runs/sweep-<case name>/ in the current folder)")
+    swp.set_defaults(func=cmd_sweep)
     return parser
 
 
@@ -172,6 +201,25 @@ def cmd_verify(args: argparse.Namespace) -> int:
     print(f"verification: {'every bound passed' if ok else 'some bounds FAILED'}; "
           f"reports in {args.out}")
     return EXIT_OK if ok else EXIT_VERIFY_FAILED
+
+
+def cmd_sweep(args: argparse.Namespace) -> int:
+    """``stirsph sweep``: the grid validated (every cell's case) before anything runs, then the
+    cells on Dask; 0 when every cell is done, 3 when some cell is not (each reported)."""
+    from .sweep import SweepStopped, parse_grid, sweep
+
+    try:
+        rows = sweep(args.case, parse_grid(args.grid), out=args.out, overrides=args.overrides,
+                     scheduler=args.scheduler, workers=args.workers)
+    except SweepStopped as e:
+        _err(f"{e}: the running cells were stopped with a checkpoint; run the same sweep "
+             "again to resume them")
+        return 128 + e.signum
+    failed = [r for r in rows if r["status"] != "done"]
+    if failed:
+        _err(f"{len(failed)} of {len(rows)} cells not done: "
+             + ", ".join(f"{r['folder']} (exit code {r['exit_code']})" for r in failed))
+    return EXIT_UNSTABLE if failed else EXIT_OK
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -25,8 +25,11 @@ A run folder holds:
   (2 pi R^2)), ``mu_first_layer_Pa_s``, ``T_first_layer_max_C``, ``l_wall_m`` (rim speed x
   that mu / wall shear: where dx is well above it, the wall layer is thinner than the spacing),
   ``dx_over_l_wall`` and ``l_floor_m`` (the same with the viscosity law's floor);
-- ``figures/``: ``mixing_t1.0s.png`` etc. at ``output.mixing_times``, ``temperature_end.png``,
-  ``line_NAME.png`` and ``thermal_cycles.png`` (the probes) at the end.
+- ``figures/``: ``mixing_t1.0s.png`` etc. at ``output.mixing_times``; at the end the smooth
+  fields ``temperature_end.png``, ``velocity_end.png`` and ``strain_rate_end.png`` (near the
+  tool), ``line_NAME.png`` and ``thermal_cycles.png`` (the probes);
+- ``report.html``: the run at a glance, self-contained (figures embedded; :mod:`stirsph.post.report`),
+  rewritten with every summary.
 
 ``summary.json`` also quotes the loads as engineers do (``loads``: means over the last
 ``output.load_window`` of the solved fields, per unit thickness and for the plate's thickness,
@@ -77,6 +80,7 @@ ALL_SETS_PVD = "particles.pvd"
 RESOLVED_CASE = "case.resolved.toml"
 TIMESERIES = "timeseries.csv"
 SUMMARY = "summary.json"
+REPORT = "report.html"
 LOG = "run.log"
 FIGURES = "figures"
 #: Wall-clock seconds per call of ``sim.advance``: how often the driver regains control to
@@ -427,8 +431,16 @@ class Driver:
 
         t = float(self.sim.time)
         w = self.sim.fields("workpiece")
-        temperature_figure(self.out_dir / FIGURES / "temperature_end.png", w["x"], w["T_C"], t=t,
-                           **self._tool_drawing(t))
+        drawing = self._tool_drawing(t)
+        figs = self.out_dir / FIGURES
+        temperature_figure(figs / "temperature_end.png", w["x"], w["T_C"], t=t, **drawing)
+        from .post.fields import strain_rate_figure, velocity_figure
+
+        velocity_figure(figs / "velocity_end.png", w["x"], w["v"], t=t, **drawing)
+        rate = np.asarray(w.get("strain_rate", ()), dtype=float)
+        # Laws that do not depend on the strain rate leave it unset (0) in the explicit scheme.
+        if rate.size and (np.isfinite(rate) & (rate > 0)).any():
+            strain_rate_figure(figs / "strain_rate_end.png", w["x"], rate, t=t, **drawing)
         for line, rows in zip(self.case["output"]["lines"], self.lines):
             data = np.asarray(rows, dtype=float).reshape(-1, len(LINE_COLUMNS))
             curves = [(tt, data[data[:, 0] == tt, 1:3], data[data[:, 0] == tt, 3])
@@ -483,7 +495,9 @@ class Driver:
                     self._handle(event)
             except unstable as e:
                 return self._unstable(str(e))
-        return self._done()
+            # Still under the signal handlers: a SIGTERM or SIGINT now (the run has reached its
+            # end checkpoint) lets the final figures, report and summary be written.
+            return self._done()
 
     # ---- endings -----------------------------------------------------------------------------
 
@@ -499,6 +513,14 @@ class Driver:
                    "status": status, "t_s": float(self.sim.time),
                    "wall_time_s": self.wall_time(), **core_summary, "warnings": warnings, **extra}
         sio.write_json(self.out_dir / SUMMARY, summary)
+        # report.html: the run at a glance, self-contained (post/report.py); a report that cannot
+        # be written is a warning in the log, never a failed run.
+        from .post.report import write_report
+
+        try:
+            write_report(self.out_dir)
+        except Exception as e:  # noqa: BLE001
+            self.log.warning(f"report.html not written: {e}")
         return summary
 
     def _done(self) -> dict:
@@ -572,7 +594,8 @@ class Driver:
 
 def _clear_previous(out_dir: Path) -> None:
     """Removes the files an earlier run wrote in ``out_dir`` (only stirsph's own file names)."""
-    for name in (RESOLVED_CASE, LOG, TIMESERIES, SUMMARY, sio.CHECKPOINT_BIN, sio.CHECKPOINT_JSON):
+    for name in (RESOLVED_CASE, LOG, TIMESERIES, SUMMARY, REPORT, sio.CHECKPOINT_BIN,
+                 sio.CHECKPOINT_JSON):
         (out_dir / name).unlink(missing_ok=True)
     for pattern in ["line_*.csv", "probe_*.csv", ALL_SETS_PVD] + [f"{s}.pvd" for s in PARTICLE_SETS]:
         for path in out_dir.glob(pattern):
@@ -580,7 +603,8 @@ def _clear_previous(out_dir: Path) -> None:
     for s in PARTICLE_SETS:
         for path in (out_dir / "vtu").glob(f"{s}_*.vtu"):
             path.unlink()
-    for pattern in ("mixing_t*s.png", "temperature_end.png", "line_*.png", "thermal_cycles.png"):
+    for pattern in ("mixing_t*s.png", "temperature_end.png", "line_*.png", "thermal_cycles.png",
+                    "velocity_end.png", "strain_rate_end.png"):
         for path in (out_dir / FIGURES).glob(pattern):
             path.unlink()
     for folder in (out_dir / "vtu", out_dir / FIGURES):

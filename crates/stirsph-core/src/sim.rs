@@ -91,6 +91,7 @@ pub struct Simulation {
 impl Simulation {
     pub fn new(case: Case) -> Result<Simulation, RunError> {
         case.validate()?;
+        quasi_static::solver::fix_faer_parallelism();
         let model = Model::from_case(&case);
         let sets = build_sets(&case, &model);
         let mut state = State { time: 0.0, steps: 0, work: sets.work, tool: sets.tool, wall: sets.wall, tracer: ParticleSet::default() };
@@ -141,6 +142,7 @@ impl Simulation {
     /// first needed, which changes no result).
     pub fn restore(c: Checkpoint) -> Result<Simulation, RunError> {
         c.case.validate()?;
+        quasi_static::solver::fix_faer_parallelism();
         let model = Model::from_case(&c.case);
         let qs = match (c.case.solver.scheme, c.qs) {
             (SchemeKind::QuasiStatic, Some(q)) => Some(QsCache::restore(&model, q).map_err(|d| RunError::Unstable { time: c.state.time, step: c.state.steps, diagnosis: format!("restoring the checkpoint: {d}") })?),

@@ -125,21 +125,14 @@ def temperature_figure(path: str | Path, x: np.ndarray, T_C: np.ndarray, *,
                        t: float | None = None, tool_centre: Sequence[float] | None = None,
                        tool_radius: float | None = None, boundary_x: np.ndarray | None = None,
                        dx: float | None = None) -> Path:
-    """Particles coloured by temperature with a colour bar (the paper's figures 6 and 13), the
-    pin drawn as a circle."""
-    x = np.asarray(x, dtype=float).reshape(-1, 2)
-    T_C = np.asarray(T_C, dtype=float).reshape(-1)
-    extent = _extent([x] + ([boundary_x] if boundary_x is not None else []))
-    fig = _new_figure()
-    ax = _particle_axes(fig, extent, t, "temperature")
-    sc = ax.scatter(x[:, 0] * MM, x[:, 1] * MM, s=4.0, c=T_C, cmap="inferno", linewidths=0,
-                    zorder=2)
-    boundary = _draw_tool(ax, tool_centre, tool_radius, boundary_x)
-    wide = (extent[1] - extent[0]) > 1.5 * (extent[3] - extent[2])
-    fig.colorbar(sc, ax=ax, label="T (°C)", location="bottom" if wide else "right",
-                 shrink=0.8, aspect=40 if wide else 20)
-    _fit_markers(fig, ax, extent, dx or _spacing(x, extent), [sc], boundary)
-    return save_png(fig, path)
+    """The temperature field (the paper's figures 6 and 13) as a smooth map: the particles'
+    temperatures interpolated to a grid (:func:`stirsph.post.fields.field_figure`), with a
+    colour bar, the boundary particles as grey dots and the pin drawn as a circle."""
+    from .fields import field_figure
+
+    return field_figure(path, x, T_C, "T (°C)", t=t, tool_centre=tool_centre,
+                        tool_radius=tool_radius, boundary_x=boundary_x, spacing=dx,
+                        cmap="inferno", title="temperature")
 
 
 def line_figure(path: str | Path, name: str, start: Sequence[float], end: Sequence[float],

@@ -68,6 +68,20 @@ use super::assembly::System;
 use super::linear_ops::{build_s, csc_of, lu_of, transpose_positions, BlockOp, CscParts, LdltFactor, LdltParts, LuPrecond};
 use crate::case::LinearSolverKind;
 
+/// The number of tasks faer splits its parallel work into (sparse factorisations, triangular
+/// solves, the Krylov method's reductions), whatever the thread count: faer's arithmetic depends
+/// on this number, not on the threads that run the tasks, so a fixed number gives the same bits
+/// on 1, 2 or 16 threads (issue #15). With its default (one task per thread) the 0.5 mm weld on
+/// 1 and 2 threads differed from the first solve on (1.3 K at most along A-A at 9 s, window
+/// torque 0.5%; bench/RESULTS.md).
+pub const FAER_TASKS: usize = 4;
+
+/// Makes faer split its work into FAER_TASKS tasks (its global setting; `Simulation::new` and
+/// `restore` call it).
+pub fn fix_faer_parallelism() {
+    faer::set_global_parallelism(faer::Par::rayon(FAER_TASKS));
+}
+
 /// Default relative residual of the iteration (`solver.quasi_static.linear_tolerance`); a solve
 /// is accepted below 10 times the tolerance.
 pub const TOL: f64 = 1e-10;
