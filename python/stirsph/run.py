@@ -52,23 +52,20 @@ checkpoint and writes the rest as the uninterrupted run would have, bit for bit.
 
 from __future__ import annotations
 
-import dataclasses
-import heapq
 import importlib
-import itertools
 import json
 import shutil
 import signal
-import threading
 import time as _time
 from pathlib import Path
-from typing import Any, Iterator
 
 import numpy as np
 
 from . import __version__
 from . import io as sio
-from .case import CaseError, core_json, line_times, load_case, resolved_toml
+from .case import CaseError, core_json, load_case, resolved_toml
+from .run_support import RunLog, StopSignals, progress_bar
+from .schedule import Event, events
 
 TIMESERIES_COLUMNS = ("t_s", "T_max_C", "heat_W_per_m", "loss_W_per_m", "stored_J_per_m",
                       "torque_N_m_per_m", "force_x_N_per_m", "force_y_N_per_m")
@@ -86,8 +83,6 @@ FIGURES = "figures"
 #: Wall-clock seconds per call of ``sim.advance``: how often the driver regains control to
 #: update the progress bar and notice SIGINT/SIGTERM (the step sequence does not depend on it).
 CHUNK_WALL_S = 0.25
-#: Significant digits to which event times are rounded, so that 60 * 0.05 and 3.0 coincide.
-_TIME_DIGITS = 12
 
 
 class CoreMissing(RuntimeError):
@@ -122,138 +117,6 @@ def new_simulation(case: dict):
         return core().Simulation(core_json(case))
     except ValueError as e:
         raise CaseError(f"the core refused the case: {e}") from None
-
-
-# --------------------------------------------------------------------------------------------
-# The event schedule
-# --------------------------------------------------------------------------------------------
-
-
-def _round_time(t: float) -> float:
-    return float(f"{t:.{_TIME_DIGITS}g}")
-
-
-@dataclasses.dataclass
-class Event:
-    """What to do when the simulation reaches time ``t``."""
-
-    t: float
-    row: bool = False
-    frame: bool = False
-    mixing: bool = False
-    checkpoint: bool = False
-    end: bool = False
-    lines: list[int] = dataclasses.field(default_factory=list)
-
-
-def _grid(interval: float, end: float, first: int = 0) -> Iterator[float]:
-    """``k * interval`` for k = first, first + 1, ... up to ``end``."""
-    for k in itertools.count(first):
-        t = _round_time(k * interval)
-        if t > end:
-            return
-        yield t
-
-
-def events(case: dict, after: float | None = None) -> Iterator[Event]:
-    """The run's events in time order, those at equal times merged; only those later than
-    ``after`` when given (a resumed run)."""
-    out, end = case["output"], case["solver"]["end_time"]
-    streams = [
-        ((t, "row", -1) for t in itertools.chain(_grid(out["timeseries_interval"], end), [end])),
-        ((t, "frame", -1) for t in (_grid(out["vtu_interval"], end) if out["vtu_interval"] > 0
-                                    else iter(()))),
-        # A checkpoint at t = 0 too, after that time's row, frame and lines (an unstable start
-        # still leaves a good checkpoint, and a run killed before its next checkpoint resumes
-        # with the t = 0 outputs on disk: a checkpoint is always taken after its time's events).
-        ((t, "checkpoint", -1) for t in itertools.chain([0.0], _grid(out["checkpoint_interval"],
-                                                                     end, first=1))),
-        ((t, "mixing", -1) for t in sorted(_round_time(t) for t in out["mixing_times"])),
-        iter([(end, "frame", -1), (end, "checkpoint", -1), (end, "end", -1)]),
-    ]
-    for i, line in enumerate(out["lines"]):
-        # A list, not a generator: a generator would read `i` lazily, after the loop has ended.
-        streams.append([(_round_time(t), "line", i) for t in line_times(line, end)])
-    merged = heapq.merge(*streams)
-    for t, group in itertools.groupby(merged, key=lambda item: item[0]):
-        if after is not None and t <= after:
-            continue
-        event = Event(t)
-        for _, kind, index in group:
-            if kind == "line":
-                if index not in event.lines:
-                    event.lines.append(index)
-            else:
-                setattr(event, kind, True)
-        yield event
-
-
-# --------------------------------------------------------------------------------------------
-# Log, signals, progress
-# --------------------------------------------------------------------------------------------
-
-
-class RunLog:
-    """``run.log``: timestamped lines, appended (a resumed run continues the same log)."""
-
-    def __init__(self, path: Path):
-        self._file = open(path, "a", encoding="utf-8", buffering=1)
-
-    def _write(self, level: str, message: str) -> None:
-        stamp = _time.strftime("%Y-%m-%d %H:%M:%S")
-        self._file.write(f"{stamp} {level} {message}\n")
-
-    def info(self, message: str) -> None:
-        self._write("INFO", message)
-
-    def warning(self, message: str) -> None:
-        self._write("WARNING", message)
-
-    def error(self, message: str) -> None:
-        self._write("ERROR", message)
-
-    def close(self) -> None:
-        self._file.close()
-
-
-class StopSignals:
-    """Turns SIGINT and SIGTERM into a request to stop that the driver honours between steps
-    (outputs flushed, a checkpoint written). A second signal acts at once. Installed only in the
-    main thread (elsewhere Python does not allow it)."""
-
-    def __init__(self):
-        self.signum: int | None = None
-        self._old: dict[int, Any] = {}
-
-    def _handle(self, signum, frame) -> None:
-        self.signum = signum
-        signal.signal(signum, signal.default_int_handler if signum == signal.SIGINT
-                      else signal.SIG_DFL)
-
-    def __enter__(self) -> "StopSignals":
-        if threading.current_thread() is threading.main_thread():
-            for sig in (signal.SIGINT, signal.SIGTERM):
-                self._old[sig] = signal.signal(sig, self._handle)
-        return self
-
-    def __exit__(self, *exc) -> None:
-        for sig, old in self._old.items():
-            signal.signal(sig, old)
-
-
-def _progress(enabled: bool, end_time: float):
-    """A rich progress bar on stderr (simulated time, steps/s, time remaining), or a disabled
-    one when ``enabled`` is False or stderr is not a terminal."""
-    from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
-
-    console = Console(stderr=True)
-    return Progress(
-        TextColumn("[bold]{task.description}"), BarColumn(),
-        TextColumn("t = {task.completed:.4g} / {task.total:.4g} s"),
-        TextColumn("{task.fields[rate]}"), TimeRemainingColumn(),
-        console=console, disable=not (enabled and console.is_terminal), transient=False,
-    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -486,7 +349,7 @@ class Driver:
         unstable = core().UnstableError
         end = self.case["solver"]["end_time"]
         after = self.start_time if self.resumed else None
-        with StopSignals() as stop, _progress(progress, end) as bar:
+        with StopSignals() as stop, progress_bar(progress, end) as bar:
             task = bar.add_task(self.case["name"], total=end, completed=self.start_time, rate="")
             try:
                 for event in events(self.case, after):
