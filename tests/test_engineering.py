@@ -122,3 +122,48 @@ def test_loads_are_quoted_over_the_window(weld):
     # (2026-12-20), the gap issue #18 asks to close.
     assert loads["heat_W_per_m"] == pytest.approx(0.9 * loads["tool_work_rate_W_per_m"], rel=0.01)
     assert loads["power_W_per_m"] > loads["tool_work_rate_W_per_m"]
+
+
+def test_material_point_histories_and_zones(weld):
+    """Every material point's peak temperature is at least its final one, its time above the
+    higher threshold at most that above the lower and at most the run; the VTU carries both; the
+    zones across B-B are nested (the hotter one inside), the pin's path inside both."""
+    import meshio
+
+    summary = json.loads((weld / "summary.json").read_text())
+    case = load_case(weld / "case.resolved.toml")
+    lo, hi = case["material"]["zone_thresholds_C"]
+    frames = sio.read_pvd(weld / "workpiece.pvd")
+    data = meshio.read(weld / frames[-1][1]).point_data
+    T, peak = data["T_C"], data["T_peak_C"]
+    assert np.all(peak >= T)
+    above_lo, above_hi = data[f"time_above_{lo:g}C_s"], data[f"time_above_{hi:g}C_s"]
+    assert np.all(above_hi <= above_lo) and np.all(above_lo <= 9.0 + 1e-9)
+    assert np.all(above_lo[peak < lo] == 0.0) and np.any(above_hi > 0.0)
+    # At 9 s the pin is on B-B, and the whole 20-mm section has been above both thresholds
+    # (the paper's plate is narrow): the zones are nested and contain the pin's path.
+    zones = summary["zones"]["BB"]["zones"]
+    a, b = zones[f"{lo:g}"], zones[f"{hi:g}"]
+    assert a["width_m"] >= b["width_m"] > 0.0
+    assert a["y_from_m"] <= b["y_from_m"] < 0.01 < b["y_to_m"] <= a["y_to_m"] <= 0.02 + 1e-12
+    assert (weld / "figures" / "peak_temperature_end.png").is_file()
+
+
+def test_zone_widths_of_a_known_peak_field():
+    """T_peak = 500 C - 1e4 C/m |y - 10 mm| on a lattice: the 450 C zone spans y = 5..15 mm,
+    the 480 C zone 8..12 mm (to the gridding's step, dx / 8), the 600 C zone nothing."""
+    from stirsph.post.zones import zone_widths
+
+    dx = 5e-4
+    xs, ys = np.meshgrid(np.arange(dx / 2, 0.05, dx), np.arange(dx / 2, 0.02, dx))
+    x = np.column_stack([xs.ravel(), ys.ravel()])
+    peak = 500.0 - 1e4 * np.abs(x[:, 1] - 0.01)
+    line = {"name": "BB", "start": [0.025, 0.0], "end": [0.025, 0.02]}
+    across = {"name": "AA", "start": [0.0, 0.01], "end": [0.05, 0.01]}
+    out = zone_widths(x, peak, [450.0, 480.0, 600.0], [line, across], dx)
+    assert set(out) == {"BB"}  # only lines of constant x are across the weld
+    z = out["BB"]["zones"]
+    assert abs(z["450"]["width_m"] - 0.01) <= dx / 4 and abs(z["480"]["width_m"] - 0.004) <= dx / 4
+    assert abs(z["450"]["y_from_m"] - 0.005) <= dx / 4 and abs(z["480"]["y_to_m"] - 0.012) <= dx / 4
+    assert z["600"] == {"y_from_m": None, "y_to_m": None, "width_m": None}
+    assert abs(out["BB"]["x_m"] - 0.025) <= dx / 8

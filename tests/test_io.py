@@ -336,7 +336,8 @@ def test_real_core_run_interrupt_and_resume(tmp_path, monkeypatch, write_case):
     summary = json.loads((whole / "summary.json").read_text())
     assert summary["status"] == "done" and summary["steps"] > 0
     assert sorted(p.name for p in (whole / "figures").iterdir()) == [
-        "line_A-A.png", "mixing_t1e-09s.png", "temperature_end.png", "velocity_end.png"]
+        "line_A-A.png", "mixing_t1e-09s.png", "peak_temperature_end.png", "temperature_end.png",
+        "velocity_end.png"]
     assert [t for t, _ in sio.read_pvd(whole / "wall.pvd")] == [0.0, 1e-9, 2e-9]
 
     wrapped = types.SimpleNamespace(Simulation=lambda js: Interrupting(core.Simulation(js)),

@@ -51,6 +51,8 @@ TABLE_LISTS = {LINES_KEY: (LINE_TEMPLATE, ("name", "start", "end")),
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
 _LINE_NAME_RE = re.compile(r"^[A-Za-z0-9_-]+$")
 _ABSOLUTE_ZERO_C = -273.15
+#: Most zone thresholds the core keeps a time above for (particles::MAX_ZONE_THRESHOLDS).
+MAX_ZONE_THRESHOLDS = 4
 
 
 class CaseError(Exception):
@@ -764,9 +766,14 @@ def _check_temperatures(case: dict, schema: Schema, problems: list[str]) -> None
         if key.endswith("_C"):
             section, name = key.rsplit(".", 1)
             value = _get(case, section)[name]
-            if value <= _ABSOLUTE_ZERO_C:
+            values = value if isinstance(value, list) else [value]
+            if any(v <= _ABSOLUTE_ZERO_C for v in values):
                 problems.append(_problem(schema, key, value, f"> {_ABSOLUTE_ZERO_C}",
                                          "below absolute zero"))
+    zones = case["material"]["zone_thresholds_C"]
+    if len(zones) > MAX_ZONE_THRESHOLDS:
+        problems.append(_problem(schema, "material.zone_thresholds_C", zones,
+                                 f"at most {MAX_ZONE_THRESHOLDS} temperatures"))
     m = case["material"]
     t_ref = m["linear_temperature"]["T_ref_C"]
     if m["viscosity_law"] == "linear-temperature" and not m["T_melt_C"] > t_ref:

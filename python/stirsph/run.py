@@ -27,14 +27,17 @@ A run folder holds:
   ``dx_over_l_wall`` and ``l_floor_m`` (the same with the viscosity law's floor);
 - ``figures/``: ``mixing_t1.0s.png`` etc. at ``output.mixing_times``; at the end the smooth
   fields ``temperature_end.png``, ``velocity_end.png`` and ``strain_rate_end.png`` (near the
-  tool), ``line_NAME.png`` and ``thermal_cycles.png`` (the probes);
+  tool), ``peak_temperature_end.png`` (each material point's peak temperature at its final
+  position, contours at ``material.zone_thresholds_C``), ``line_NAME.png`` and
+  ``thermal_cycles.png`` (the probes);
 - ``report.html``: the run at a glance, self-contained (figures embedded; :mod:`stirsph.post.report`),
   rewritten with every summary.
 
 ``summary.json`` also quotes the loads as engineers do (``loads``: means over the last
 ``output.load_window`` of the solved fields, per unit thickness and for the plate's thickness,
 the heat input per weld length; :mod:`stirsph.post.loads`) and each probe's peak temperature
-and its time (``probes``).
+and its time (``probes``), and the zones' extents across the weld at each line of constant x
+(``zones``, :mod:`stirsph.post.zones`).
 
 VTU layout: each particle set has its own frames (not one file with a ``set`` field), because
 the sets carry different fields and sizes; ``particles.pvd`` gathers them as the parts of one
@@ -300,6 +303,11 @@ class Driver:
         from .post.fields import strain_rate_figure, velocity_figure
 
         velocity_figure(figs / "velocity_end.png", w["x"], w["v"], t=t, **drawing)
+        if "T_peak_C" in w:
+            from .post.fields import peak_temperature_figure
+
+            peak_temperature_figure(figs / "peak_temperature_end.png", w["x"], w["T_peak_C"],
+                                    self.case["material"]["zone_thresholds_C"], t=t, **drawing)
         rate = np.asarray(w.get("strain_rate", ()), dtype=float)
         # Laws that do not depend on the strain rate leave it unset (0) in the explicit scheme.
         if rate.size and (np.isfinite(rate) & (rate > 0)).any():
@@ -413,6 +421,13 @@ class Driver:
         if self.probes:
             out["probes"] = {p["name"]: peak(rows) for p, rows in zip(self.probes,
                                                                       self.probe_rows)}
+        w = self.sim.fields("workpiece")
+        thresholds = self.case["material"]["zone_thresholds_C"]
+        if "T_peak_C" in w and thresholds and len(w["x"]):
+            from .post.zones import zone_widths
+
+            out["zones"] = zone_widths(w["x"], w["T_peak_C"], thresholds,
+                                       self.case["output"]["lines"], self.case["particles"]["dx"])
         return out
 
     def pin_wall_layer(self):
@@ -467,7 +482,7 @@ def _clear_previous(out_dir: Path) -> None:
         for path in (out_dir / "vtu").glob(f"{s}_*.vtu"):
             path.unlink()
     for pattern in ("mixing_t*s.png", "temperature_end.png", "line_*.png", "thermal_cycles.png",
-                    "velocity_end.png", "strain_rate_end.png"):
+                    "velocity_end.png", "strain_rate_end.png", "peak_temperature_end.png"):
         for path in (out_dir / FIGURES).glob(pattern):
             path.unlink()
     for folder in (out_dir / "vtu", out_dir / FIGURES):

@@ -268,6 +268,10 @@ pub struct Material {
     pub beta: f64,
     #[serde(rename = "T_melt_C")]
     pub t_melt_c: f64,
+    /// Zone thresholds of the material-point histories (C; `history.rs`): the time each
+    /// material point spends at or above each is recorded.
+    #[serde(rename = "zone_thresholds_C", default)]
+    pub zone_thresholds_c: Vec<f64>,
     pub viscosity_law: ViscosityLawKind,
     pub viscosity: f64,
     pub linear_temperature: LinearTemperatureParams,
@@ -434,6 +438,10 @@ impl Case {
     pub fn validate(&self) -> Result<(), CaseError> {
         let s = &self.solver;
         require(s.end_time > 0.0, "solver.end_time", s.end_time, "allowed > 0 (unit s)")?;
+        let z = &self.material.zone_thresholds_c;
+        if z.len() > crate::particles::MAX_ZONE_THRESHOLDS || z.iter().any(|t| !(t.is_finite() && *t > -273.15)) {
+            return Err(CaseError { key: "material.zone_thresholds_C".into(), value: format!("{z:?}"), message: format!("allowed at most {} temperatures above absolute zero (unit C)", crate::particles::MAX_ZONE_THRESHOLDS) });
+        }
         require(s.inertia_scaling >= 1.0, "solver.inertia_scaling", s.inertia_scaling, "allowed >= 1 (unit -)")?;
         require(s.xsph >= 0.0 && s.xsph <= 1.0, "solver.xsph", s.xsph, "allowed in [0, 1] (unit -)")?;
         require(s.particle_shifting >= 0.0 && s.particle_shifting <= 10.0, "solver.particle_shifting", s.particle_shifting, "allowed in [0, 10], 0 switches shifting off (unit -)")?;

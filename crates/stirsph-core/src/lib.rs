@@ -5,6 +5,7 @@ pub mod case;
 pub mod checkpoint;
 pub mod domain;
 pub mod dt_histogram;
+pub mod history;
 pub mod kernel;
 pub mod ledger;
 pub mod material;

@@ -86,6 +86,8 @@ pub struct Simulation {
     pub neighbors: NeighborCache,
     /// Scheme cache of `quasi-static` (None for `wcsph-verlet`).
     pub qs: Option<QsCache>,
+    /// `material.zone_thresholds_C` in K (the material-point histories, `history.rs`).
+    pub zone_thresholds_k: Vec<f64>,
 }
 
 impl Simulation {
@@ -104,10 +106,12 @@ impl Simulation {
         } else {
             (wcsph_verlet::initialise(&model, &mut state), None)
         };
+        crate::history::init(&mut state.work);
         let ledger = Ledger::new(&model, &state);
         let mu_min = state.work.mu.iter().cloned().fold(f64::INFINITY, f64::min);
         let stats = Stats { t_max: max_temp(&state.work), mu_min, ..Default::default() };
-        let mut sim = Simulation { case, model, state, ledger, stats, loads, last_dt: 0.0, last_limit: 0, neighbors: NeighborCache::new(SKIN_FRACTION), qs };
+        let zone_thresholds_k = case.material.zone_thresholds_c.iter().map(|t| t + CELSIUS_TO_KELVIN).collect();
+        let mut sim = Simulation { case, model, state, ledger, stats, loads, last_dt: 0.0, last_limit: 0, neighbors: NeighborCache::new(SKIN_FRACTION), qs, zone_thresholds_k };
         sim.sync_qs_stats();
         sim.check_regime();
         Ok(sim)
@@ -151,7 +155,8 @@ impl Simulation {
         };
         let mut neighbors = NeighborCache::new(SKIN_FRACTION);
         neighbors.summation_offsets = c.summation_offsets;
-        Ok(Simulation { case: c.case, model, state: c.state, ledger: c.ledger, stats: c.stats, loads: c.loads, last_dt: c.last_dt, last_limit: c.last_limit, neighbors, qs })
+        let zone_thresholds_k = c.case.material.zone_thresholds_c.iter().map(|t| t + CELSIUS_TO_KELVIN).collect();
+        Ok(Simulation { case: c.case, model, state: c.state, ledger: c.ledger, stats: c.stats, loads: c.loads, last_dt: c.last_dt, last_limit: c.last_limit, neighbors, qs, zone_thresholds_k })
     }
 
     /// The ordered stages of one step, for `--dry-run`.
@@ -255,6 +260,7 @@ impl Simulation {
             self.last_limit = limit;
             self.stats.limit_counts[limit] += 1;
             self.stats.dt.add(dt);
+            crate::history::record(&mut self.state.work, &self.zone_thresholds_k, dt);
             self.stats.t_max = self.stats.t_max.max(max_temp(&self.state.work));
             let mu_min = self.state.work.mu.iter().cloned().fold(f64::INFINITY, f64::min);
             self.stats.mu_min = self.stats.mu_min.min(mu_min);

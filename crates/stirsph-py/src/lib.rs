@@ -114,6 +114,13 @@ impl Simulation {
         d.set_item("mass", PyArray1::from_slice(py, &s.mass))?;
         d.set_item("side", PyArray1::from_slice(py, &s.side))?;
         d.set_item("strain_rate", PyArray1::from_slice(py, &s.strain_rate))?;
+        // The material-point histories (`history.rs`), kept for the workpiece.
+        if set == "workpiece" && s.t_peak.len() == s.len() && s.time_above.len() == s.len() {
+            d.set_item("T_peak_C", PyArray1::from_vec(py, s.t_peak.iter().map(|t| t - CELSIUS_TO_KELVIN).collect()))?;
+            for (k, t) in self.inner.case.material.zone_thresholds_c.iter().enumerate() {
+                d.set_item(format!("time_above_{t}C_s"), PyArray1::from_vec(py, s.time_above.iter().map(|a| a[k]).collect()))?;
+            }
+        }
         Ok(d)
     }
 

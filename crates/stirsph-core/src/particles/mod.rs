@@ -57,7 +57,16 @@ pub struct ParticleSet {
     /// explicit scheme reports c^2 (rho - rho0) instead and leaves this at 0.
     #[serde(default)]
     pub p: Vec<f64>,
+    /// Material-point history (`history.rs`): the peak temperature so far (K) and the time spent
+    /// at or above each of the material's zone thresholds (s; at most MAX_ZONE_THRESHOLDS).
+    #[serde(default)]
+    pub t_peak: Vec<f64>,
+    #[serde(default)]
+    pub time_above: Vec<[f64; MAX_ZONE_THRESHOLDS]>,
 }
+
+/// Most zone thresholds a material point keeps a time above for (`material.zone_thresholds_C`).
+pub const MAX_ZONE_THRESHOLDS: usize = 4;
 
 impl ParticleSet {
     pub fn len(&self) -> usize {
@@ -85,6 +94,8 @@ impl ParticleSet {
         self.strain_rate.push(0.0);
         self.v_xsph.push([0.0, 0.0]);
         self.p.push(0.0);
+        self.t_peak.push(temp);
+        self.time_above.push([0.0; MAX_ZONE_THRESHOLDS]);
     }
 
     /// Reorders every field: new[k] = old[perm[k]].
@@ -105,6 +116,8 @@ impl ParticleSet {
         self.strain_rate = permute(&self.strain_rate, perm);
         self.v_xsph = permute(&self.v_xsph, perm);
         self.p = permute(&self.p, perm);
+        self.t_peak = permute(&self.t_peak, perm);
+        self.time_above = permute(&self.time_above, perm);
     }
 
     /// True when every field has one entry per particle.
@@ -126,6 +139,8 @@ impl ParticleSet {
             self.strain_rate.len(),
             self.v_xsph.len(),
             self.p.len(),
+            self.t_peak.len(),
+            self.time_above.len(),
         ]
         .iter()
         .all(|&l| l == n)
