@@ -22,23 +22,29 @@ def _case(window=0.3, speed=2e-3, omega=20.0, thickness=5e-3):
             "thermal": {"thickness": thickness}}
 
 
-def test_window_means_count_each_solved_field_once():
-    """Rows every 0.1 s; solves at 0.6 (seen by two rows) and 0.8 s, and rows scaled between
-    solves (their own torque column differs): only the solved values enter, once each; the heat
-    rate is the ledger's difference over the window."""
+def test_window_means_are_time_means_and_the_solved_fields_are_beside_them():
+    """Rows every 0.1 s whose integrals grow at known rates (torque 12 N m/m, power 240 W/m,
+    heat 200 W/m in [0.6, 0.8] s): the time means are exact whatever the rows' own (swinging)
+    values; the solved fields' means count each solve once (solves at 0.6, seen by two rows,
+    and 0.8 s)."""
     rows = []
-    for k, (t, ts, tq) in enumerate([(0.5, 0.4, 9.0), (0.6, 0.6, 10.0), (0.7, 0.6, 10.0),
-                                     (0.8, 0.8, 14.0)]):
+    for t, ts, tq in [(0.5, 0.4, 9.0), (0.6, 0.6, 10.0), (0.7, 0.6, 10.0), (0.8, 0.8, 14.0)]:
         rows.append({"t_s": t, "solve_t_s": ts, "solve_torque_N_m_per_m": tq,
                      "torque_N_m_per_m": 0.5 * tq, "solve_power_W_per_m": 20.0 * tq,
                      "solve_force_x_N_per_m": 1.0, "solve_force_y_N_per_m": -2.0,
-                     "heat_J_per_m": 100.0 * t * t, "dt_limit": "advection"})
+                     "torque_integral_N_m_s_per_m": 12.0 * t, "work_J_per_m": 240.0 * t,
+                     "force_x_integral_N_s_per_m": 1.5 * t, "force_y_integral_N_s_per_m": -t,
+                     "heat_J_per_m": 200.0 * t, "dt_limit": "advection"})
     out = window_loads(rows, _case(window=0.25))
-    assert out["window_s"] == [pytest.approx(0.55), 0.8]
+    assert out["window_s"] == [0.6, 0.8]
+    assert out["torque_N_m_per_m"] == pytest.approx(12.0, rel=1e-12)
+    assert out["power_W_per_m"] == pytest.approx(240.0, rel=1e-12)
+    assert out["force_x_N_per_m"] == pytest.approx(1.5, rel=1e-12)
+    assert out["force_y_N_per_m"] == pytest.approx(-1.0, rel=1e-12)
+    assert out["heat_W_per_m"] == pytest.approx(200.0, rel=1e-12)
     assert out["solves"] == 2
-    assert out["torque_N_m_per_m"] == pytest.approx(12.0, rel=1e-15)
-    assert out["power_W_per_m"] == pytest.approx(240.0, rel=1e-15)
-    assert out["heat_W_per_m"] == pytest.approx(100.0 * (0.64 - 0.36) / 0.2, rel=1e-12)
+    assert out["solved_torque_N_m_per_m"] == pytest.approx(12.0, rel=1e-15)
+    assert out["solved_power_W_per_m"] == pytest.approx(240.0, rel=1e-15)
     assert out["torque_N_m"] == pytest.approx(12.0 * 5e-3)
     assert out["heat_input_J_per_m_per_m"] == pytest.approx(240.0 / 2e-3)
     assert out["heat_input_J_per_mm"] == pytest.approx(240.0 * 5e-3 / 2e-3 / 1000.0)
@@ -47,6 +53,10 @@ def test_window_means_count_each_solved_field_once():
     # Rows read back from a CSV (text) give the same figures.
     text = [{k: sio.format_cell(v) for k, v in r.items()} for r in rows]
     assert window_loads(text, _case(window=0.25)) == out
+    # Without the integrals (older runs): the rows' own values.
+    plain = [{k: v for k, v in r.items() if "integral" not in k} for r in rows]
+    assert window_loads(plain, _case(window=0.25))["torque_N_m_per_m"] == pytest.approx(
+        (5.0 + 5.0 + 7.0) / 3)
     # Without travel there is no heat input per length.
     assert "heat_input_J_per_mm" not in window_loads(rows, _case(speed=0.0))
     assert window_loads([], _case()) is None
@@ -112,16 +122,17 @@ def test_loads_are_quoted_over_the_window(weld):
     loads = summary["loads"]
     assert loads["window_s"] == [8.5, 9.0] and loads["solves"] >= 5
     # The tool's power is its torque times the rotation plus the traverse force times the
-    # travel (the pin's rigid motion), per solved field, hence for their means.
+    # travel (its rigid motion) at every step, hence for the time means and the solved means.
     omega, speed = 20.0, 2e-3
-    assert loads["power_W_per_m"] == pytest.approx(
-        loads["torque_N_m_per_m"] * omega + loads["force_x_N_per_m"] * speed, rel=1e-6)
-    # The ledger's heat generated over the window is beta x the tool's work over it (V8-qs, to
-    # its 1% bound); the solved fields' power is above that work rate, which between solves
-    # falls with the heating (schemes/quasi_static/mod.rs): 63.8 against 55.1 kW/m at this spacing
-    # (2026-12-20), the gap issue #18 asks to close.
-    assert loads["heat_W_per_m"] == pytest.approx(0.9 * loads["tool_work_rate_W_per_m"], rel=0.01)
-    assert loads["power_W_per_m"] > loads["tool_work_rate_W_per_m"]
+    for p in ("", "solved_"):
+        assert loads[f"{p}power_W_per_m"] == pytest.approx(
+            loads[f"{p}torque_N_m_per_m"] * omega + loads[f"{p}force_x_N_per_m"] * speed,
+            rel=1e-6)
+    # The heat generated is beta x the tool's work (V8-qs, to its 1% bound); the solved fields'
+    # power is above the time mean, which between solves falls with the heating: 63.8 against
+    # 55.1 kW/m at this spacing (2026-12-20; 71.0 against 57.5 at 0.5 mm), issue #18.
+    assert loads["heat_W_per_m"] == pytest.approx(0.9 * loads["power_W_per_m"], rel=0.01)
+    assert loads["solved_power_W_per_m"] > loads["power_W_per_m"]
 
 
 def test_material_point_histories_and_zones(weld):

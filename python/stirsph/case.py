@@ -731,32 +731,30 @@ def _check_times(case: dict, schema: Schema, problems: list[str]) -> None:
     if bad(out["mixing_times"]):
         problems.append(_problem(schema, "output.mixing_times", out["mixing_times"],
                                  f"times in [0, solver.end_time = {_g(t_end)}]"))
-    names: set[str] = set()
     for i, line in enumerate(out["lines"]):
         where = f"{LINES_KEY}[{i}]"
         if bad(line["times"]):
             problems.append(f"{where}.times = {format_value(line['times'])}: allowed times in "
                             f"[0, solver.end_time = {_g(t_end)}] or \"end\" (unit s)")
-        name = line["name"]
-        if not _LINE_NAME_RE.match(name):
-            problems.append(f"{where}.name = {format_value(name)}: allowed a non-empty name of "
-                            "letters, digits, - and _ (unit -)")
-        elif name in names:
-            problems.append(f"{where}.name = {format_value(name)}: allowed a name no other line "
-                            "has (unit -)")
-        names.add(name)
         if line["start"] == line["end"]:
             problems.append(f"{where}.end = {format_value(line['end'])}: allowed a point other "
                             "than start (unit m)")
-    names = set()
-    for i, probe in enumerate(out["probes"]):
-        where, name = f"{PROBES_KEY}[{i}]", probe["name"]
+    _check_names(out["lines"], LINES_KEY, "line", problems)
+    _check_names(out["probes"], PROBES_KEY, "probe", problems)
+
+
+def _check_names(items: list[dict], list_key: str, kind: str, problems: list[str]) -> None:
+    """Each entry of a list of tables (lines, probes) named by a file-name-safe name of its own
+    (it names its output file)."""
+    names: set[str] = set()
+    for i, item in enumerate(items):
+        where, name = f"{list_key}[{i}]", item["name"]
         if not _LINE_NAME_RE.match(name):
             problems.append(f"{where}.name = {format_value(name)}: allowed a non-empty name of "
                             "letters, digits, - and _ (unit -)")
         elif name in names:
-            problems.append(f"{where}.name = {format_value(name)}: allowed a name no other probe "
-                            "has (unit -)")
+            problems.append(f"{where}.name = {format_value(name)}: allowed a name no other "
+                            f"{kind} has (unit -)")
         names.add(name)
 
 

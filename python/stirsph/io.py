@@ -139,6 +139,16 @@ def jsonable(value: Any) -> Any:
     return value
 
 
+def read_json_dict(path: str | Path) -> dict | None:
+    """A JSON file holding an object, as a dict; None when it is missing, unreadable or not an
+    object (a run folder's summary.json of a run still going, say)."""
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
 def write_json(path: str | Path, value: Any) -> Path:
     """Writes strict JSON (NaN and infinities as null) atomically."""
     text = json.dumps(jsonable(value), indent=2, allow_nan=False)

@@ -46,6 +46,8 @@ STDERR_LINES = 15
 
 
 def _read_json(path: Path) -> dict | None:
+    """As :func:`stirsph.io.read_json_dict`, which this module cannot import: ``import stirsph``
+    imports it, and stirsph.io loads numpy and meshio."""
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
     except (OSError, ValueError):

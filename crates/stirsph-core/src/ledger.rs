@@ -25,6 +25,14 @@ pub struct Ledger {
     /// quasi-static scheme.
     #[serde(default)]
     pub elastic_j: f64,
+    /// Time integrals of the torque (N m s/m) and of the force on the tool (N s/m), by the same
+    /// rule as the work: their differences over a window give the loads' exact time means there
+    /// (the quasi-static rows' loads swing between solves, so a mean of rows would depend on
+    /// where the rows fall).
+    #[serde(default)]
+    pub torque_int: f64,
+    #[serde(default)]
+    pub force_int: [f64; 2],
 }
 
 /// Heat stored relative to the ambient temperature: sum m c_p (T - T0), plus a conducting tool.
@@ -73,6 +81,10 @@ impl Ledger {
         self.heat_j += 0.5 * dt * (before.heat + after.heat);
         self.loss_j += 0.5 * dt * (before.loss + after.loss);
         self.work_j += 0.5 * dt * (before.power + after.power);
+        self.torque_int += 0.5 * dt * (before.torque + after.torque);
+        for c in 0..2 {
+            self.force_int[c] += 0.5 * dt * (before.force[c] + after.force[c]);
+        }
         self.stored_j = stored_heat(model, st);
         self.kinetic_j = kinetic_energy(model, st);
         self.elastic_j = elastic_energy(model, st);

@@ -143,6 +143,9 @@ impl Simulation {
         d.set_item("heat_J_per_m", g.heat_j)?;
         d.set_item("loss_J_per_m", g.loss_j)?;
         d.set_item("work_J_per_m", g.work_j)?;
+        d.set_item("torque_integral_N_m_s_per_m", g.torque_int)?;
+        d.set_item("force_x_integral_N_s_per_m", g.force_int[0])?;
+        d.set_item("force_y_integral_N_s_per_m", g.force_int[1])?;
         d.set_item("energy_mismatch", g.mismatch())?;
         if let Some(qs) = &s.qs {
             // The pressure forces' part of the energy balance at the last velocity solve

@@ -1,16 +1,17 @@
 """Loads and energy as engineers quote them: means over a window at the end of the run.
 
-The quasi-static scheme solves the flow every few steps; between solves its rows' torque, power
-and forces are the last solve's scaled by the heating (``schemes/quasi_static/mod.rs``). The
-window means are therefore taken over the solved fields only: each solve seen in the window
-(columns ``solve_t_s`` and ``solve_*``, one per distinct solve time) counts once. The heat
-generation rate is the ledger's, (heat_J(t1) - heat_J(t0)) / (t1 - t0), exact for the scheme's
-integration, and so is the tool's work rate (``tool_work_rate_W_per_m``, from ``work_J``):
-between solves the scheme scales the solve's power by the heating, so the solved power's mean
-is above it where the material softens between solves (16% on the coarse 1.5-mm weld over
-[8.5, 9] s, 2026-12-20). The heat input per unit weld length is power / travel speed (J per m
-of weld, per m of thickness), and for the plate's ``thermal.thickness`` in J/mm, the unit of
-welding procedure specifications.
+The loads (torque, power, traverse and lateral force) and the heat generation rate are *time
+means* over the last ``output.load_window``: differences of the ledger's time integrals
+(``torque_integral_N_m_s_per_m``, ``work_J_per_m``, ``force_*_integral_N_s_per_m``,
+``heat_J_per_m``) over the window's span, exact for the scheme's integration and independent of
+where the rows fall. The quasi-static rows' loads swing between velocity solves (between solves
+they are the last solve's scaled by the heating, ``schemes/quasi_static/mod.rs``), so a mean of
+rows depends on the rows' phase against the solves. The solved fields' own loads are reported
+beside them (``solved_*``: the mean of the loads at each solve in the window, one per distinct
+``solve_t_s``): measured on the paper weld over [8.5, 9] s they are 23% (dx = 0.5 mm) and 16%
+(1.5 mm) above the time means, the heating falling between two solves as the material softens
+(2026-12-20; issue #18). The heat input per unit weld length is the time-mean power / travel
+speed (J per m of weld, per m of thickness), and for the plate's ``thermal.thickness`` in J/mm.
 """
 
 from __future__ import annotations
@@ -18,11 +19,11 @@ from __future__ import annotations
 import math
 from typing import Mapping, Sequence
 
-#: (summary key, time-series column of the solved field) of each load.
-SOLVED_LOADS = (("torque_N_m_per_m", "solve_torque_N_m_per_m"),
-                ("power_W_per_m", "solve_power_W_per_m"),
-                ("force_x_N_per_m", "solve_force_x_N_per_m"),
-                ("force_y_N_per_m", "solve_force_y_N_per_m"))
+#: (summary key, time-series column of the time integral, of the solved field) of each load.
+LOADS = (("torque_N_m_per_m", "torque_integral_N_m_s_per_m", "solve_torque_N_m_per_m"),
+         ("power_W_per_m", "work_J_per_m", "solve_power_W_per_m"),
+         ("force_x_N_per_m", "force_x_integral_N_s_per_m", "solve_force_x_N_per_m"),
+         ("force_y_N_per_m", "force_y_integral_N_s_per_m", "solve_force_y_N_per_m"))
 
 
 def _f(value) -> float:
@@ -33,40 +34,44 @@ def _f(value) -> float:
     return float(value)
 
 
+def _time_mean(first: Mapping, last: Mapping, integral: str, rate: str, rows) -> float:
+    """(integral(t1) - integral(t0)) / (t1 - t0); without the integral column (runs of older
+    builds, the test double) the mean of the rows' own values."""
+    span = _f(last["t_s"]) - _f(first["t_s"])
+    if span > 0 and integral in last and integral in first:
+        return (_f(last[integral]) - _f(first[integral])) / span
+    values = [_f(r.get(rate)) for r in rows]
+    values = [v for v in values if math.isfinite(v)]
+    return sum(values) / len(values) if values else math.nan
+
+
 def window_loads(rows: Sequence[Mapping], case: Mapping) -> dict | None:
     """The loads of ``rows`` (time-series rows as mappings) over the last ``output.load_window``
-    seconds, None without rows. Keys: ``window_s`` [t0, t1], ``solves`` (distinct solved fields
-    averaged), the per-unit-thickness means (``torque_N_m_per_m``, ``power_W_per_m``,
-    ``force_x_N_per_m`` traverse, ``force_y_N_per_m`` lateral; ``heat_W_per_m`` and
-    ``tool_work_rate_W_per_m`` from the ledger), the same for
-    the plate's thickness (``thickness_m``, ``torque_N_m``, ``power_W``, ``force_x_N``,
-    ``force_y_N``), the heat input (``heat_input_J_per_m_per_m``, ``heat_input_J_per_mm``;
-    absent without travel) and the process parameters as quoted (``rpm``,
-    ``travel_speed_mm_per_min``)."""
+    seconds (the whole run when shorter), None without rows. Keys: ``window_s`` [t0, t1]; the
+    time means per unit thickness ``torque_N_m_per_m``, ``power_W_per_m``, ``force_x_N_per_m``
+    (traverse), ``force_y_N_per_m`` (lateral), ``heat_W_per_m``; ``solves`` and the solved
+    fields' means ``solved_torque_N_m_per_m`` etc.; the time means for the plate's thickness
+    (``thickness_m``, ``torque_N_m``, ``power_W``, ``force_x_N``, ``force_y_N``); the heat input
+    (``heat_input_J_per_m_per_m``, ``heat_input_J_per_mm``; absent without travel) and the
+    process parameters as quoted (``rpm``, ``travel_speed_mm_per_min``)."""
     if not rows:
         return None
     t1 = _f(rows[-1]["t_s"])
     t0 = max(t1 - float(case["output"]["load_window"]), 0.0)
     window = [r for r in rows if _f(r["t_s"]) >= t0 - 1e-12 * max(abs(t1), 1.0)]
+    first, last = window[0], window[-1]
+    out: dict = {"window_s": [_f(first["t_s"]), t1]}
+    for name, integral, _ in LOADS:
+        out[name] = _time_mean(first, last, integral, name, window)
+    out["heat_W_per_m"] = _time_mean(first, last, "heat_J_per_m", "heat_W_per_m", window)
     solves: dict[float, Mapping] = {}
     for r in window:
-        key = _f(r.get("solve_t_s", r["t_s"]))
-        solves.setdefault(key, r)
-    out: dict = {"window_s": [t0, t1], "solves": len(solves)}
-    for name, column in SOLVED_LOADS:
+        solves.setdefault(_f(r.get("solve_t_s", r["t_s"])), r)
+    out["solves"] = len(solves)
+    for name, _, column in LOADS:
         values = [_f(r.get(column, r.get(name))) for r in solves.values()]
         values = [v for v in values if math.isfinite(v)]
-        out[name] = sum(values) / len(values) if values else math.nan
-    first, last = window[0], window[-1]
-    span = _f(last["t_s"]) - _f(first["t_s"])
-    # The ledger's rates over the window: heat generated and tool work (between solves the
-    # latter is the solve's power scaled by the heating, so it can differ from the solved mean).
-    for name, column, rate in (("heat_W_per_m", "heat_J_per_m", "heat_W_per_m"),
-                               ("tool_work_rate_W_per_m", "work_J_per_m", "power_W_per_m")):
-        if span > 0 and column in last and column in first:
-            out[name] = (_f(last[column]) - _f(first[column])) / span
-        else:
-            out[name] = _f(last.get(rate))
+        out[f"solved_{name}"] = sum(values) / len(values) if values else math.nan
     thickness = float(case["thermal"]["thickness"])
     out["thickness_m"] = thickness
     out["torque_N_m"] = out["torque_N_m_per_m"] * thickness
@@ -83,4 +88,4 @@ def window_loads(rows: Sequence[Mapping], case: Mapping) -> dict | None:
     return out
 
 
-__all__ = ["SOLVED_LOADS", "window_loads"]
+__all__ = ["LOADS", "window_loads"]

@@ -38,7 +38,7 @@ from typing import Any, Iterable, Sequence
 
 import numpy as np
 
-from ..io import atomic_write_text, cell_float, read_csv
+from ..io import atomic_write_text, cell_float, read_csv, read_json_dict
 
 REPORT = "report.html"
 SECTIONS = ("summary", "energy", "warnings", "figures", "time-series", "case")
@@ -229,11 +229,7 @@ def _table_of(value: Any) -> str | None:
 
 
 def _read_json(path: Path) -> dict | None:
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
-        return None
-    return data if isinstance(data, dict) else None
+    return read_json_dict(path)
 
 
 def _read_case(path: Path) -> tuple[dict | None, str | None]:
