@@ -39,6 +39,7 @@ ROOT = Path(__file__).resolve().parents[1]
 QS_SETS = ["particles.dx=1.25e-3", "solver.end_time=0.4", "output.checkpoint_interval=0.1",
            "output.timeseries_interval=0.02", "output.vtu_interval=0.2",
            "output.mixing_times=[0.2]",
+           'output.tracers=[{name = "t1", start = [0.007, 0.007]}]',
            'output.lines=[{name = "A-A", start = [0.0, 0.015], end = [0.06, 0.015], points = 13, '
            'times = [0.2, "end"]}]']
 

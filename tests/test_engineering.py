@@ -14,6 +14,9 @@ from stirsph.cli import main
 from stirsph.post.loads import window_loads
 
 ROOT = __import__("pathlib").Path(__file__).resolve().parents[1]
+#: Two seeded tracers 3 mm from the pin's centre at t = 0, below and above the joint line.
+TRACERS = ('output.tracers=[{name = "below", start = [0.007, 0.007]}, '
+           '{name = "above", start = [0.007, 0.013]}]')
 
 
 def _case(window=0.3, speed=2e-3, omega=20.0, thickness=5e-3):
@@ -89,7 +92,7 @@ def weld(tmp_path_factory):
     out = tmp_path_factory.mktemp("weld") / "run"
     assert main(["run", str(ROOT / "cases" / "paper-validation.toml"), "--out", str(out),
                  "--quiet", "--set", "particles.dx=1.5e-3", "--set", "output.vtu_interval=0",
-                 "--set", "output.mixing_times=[9.0]"]) == 0
+                 "--set", "output.mixing_times=[9.0]", "--set", TRACERS]) == 0
     return out
 
 
@@ -178,3 +181,22 @@ def test_zone_widths_of_a_known_peak_field():
     assert abs(z["450"]["y_from_m"] - 0.005) <= dx / 4 and abs(z["480"]["y_to_m"] - 0.012) <= dx / 4
     assert z["600"] == {"y_from_m": None, "y_to_m": None, "width_m": None}
     assert abs(out["BB"]["x_m"] - 0.025) <= dx / 8
+
+
+def test_seeded_tracers_follow_a_material_point(weld):
+    """Each tracer file has a row per time-series row, starts at the material point nearest its
+    start (within a spacing), is carried by the flow (the points next to the pin are stirred and
+    left behind it: they end more than 2 mm from where they started), and its T stays within the
+    plate's range; the mixing figure with the paths is written."""
+    _, ts = sio.read_csv(weld / "timeseries.csv")
+    T_max = max(sio.cell_float(r[1]) for r in ts)
+    for name, start in (("below", (0.007, 0.007)), ("above", (0.007, 0.013))):
+        header, rows = sio.read_csv(weld / f"tracer_{name}.csv")
+        assert header == ["t_s", "x_m", "y_m", "T_C", "strain_rate_1_per_s"]
+        a = np.array([[sio.cell_float(c) for c in r] for r in rows])
+        assert len(a) == len(ts)
+        assert np.hypot(a[0, 1] - start[0], a[0, 2] - start[1]) <= 1.5e-3
+        assert np.hypot(a[-1, 1] - start[0], a[-1, 2] - start[1]) > 2e-3
+        assert np.all((a[:, 3] >= 25.0 - 1.0) & (a[:, 3] <= T_max + 1.0))
+        assert np.all(a[:, 4] >= 0.0)
+    assert (weld / "figures" / "mixing_t9.0s.png").is_file()

@@ -44,9 +44,13 @@ LINES_KEY = "output.lines"
 #: The same for the probes (thermocouples fixed in the plate).
 PROBE_TEMPLATE = "output.probe"
 PROBES_KEY = "output.probes"
+#: The same for the seeded tracers (material points whose path lines are written).
+TRACER_TEMPLATE = "output.tracer"
+TRACERS_KEY = "output.tracers"
 #: Each list-of-tables key: (its template table, the keys each entry must set).
 TABLE_LISTS = {LINES_KEY: (LINE_TEMPLATE, ("name", "start", "end")),
-               PROBES_KEY: (PROBE_TEMPLATE, ("name", "position"))}
+               PROBES_KEY: (PROBE_TEMPLATE, ("name", "position")),
+               TRACERS_KEY: (TRACER_TEMPLATE, ("name", "start"))}
 
 _NAME_RE = re.compile(r"^[A-Za-z0-9_.-]+$")
 _LINE_NAME_RE = re.compile(r"^[A-Za-z0-9_-]+$")
@@ -741,6 +745,7 @@ def _check_times(case: dict, schema: Schema, problems: list[str]) -> None:
                             "than start (unit m)")
     _check_names(out["lines"], LINES_KEY, "line", problems)
     _check_names(out["probes"], PROBES_KEY, "probe", problems)
+    _check_names(out["tracers"], TRACERS_KEY, "tracer", problems)
 
 
 def _check_names(items: list[dict], list_key: str, kind: str, problems: list[str]) -> None:

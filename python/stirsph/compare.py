@@ -24,7 +24,7 @@ from typing import Any
 TIMING_KEYS = frozenset({"wall_time_s", "profile_s", "profile", "solve_wall_s", "wall_s",
                          "operators_s", "linear_solve_s", "loads_s"})
 #: Results that must be equal byte for byte.
-RESULT_PATTERNS = ("timeseries.csv", "line_*.csv", "probe_*.csv", "*.pvd", "vtu/*.vtu", "figures/*.png")
+RESULT_PATTERNS = ("timeseries.csv", "line_*.csv", "probe_*.csv", "tracer_*.csv", "*.pvd", "vtu/*.vtu", "figures/*.png")
 
 
 def strip_timing(value: Any) -> Any:

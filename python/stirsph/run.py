@@ -8,6 +8,9 @@ A run folder holds:
 - ``line_NAME.csv``: the sampling lines, one block of rows per sampling time;
 - ``probe_NAME.csv``: each probe of ``output.probes`` (a thermocouple fixed in the plate),
   ``t_s,T_C`` at every time-series row (T_C empty while the point is inside the tool);
+- ``tracer_NAME.csv``: each seeded tracer of ``output.tracers`` (the material point that started
+  nearest its start point), ``t_s,x_m,y_m,T_C,strain_rate_1_per_s`` at every time-series row,
+  its path also drawn over the mixing figures with the advancing and retreating sides named;
 - ``particles.pvd``: the ParaView series of every particle set (one block per set: part 0
   workpiece, 1 tool, 2 wall, 3 tracer), and ``workpiece.pvd``, ``tool.pvd``, ``wall.pvd``
   (``tracer.pvd`` where the scheme has tracers) for one set alone; frames in
@@ -74,6 +77,7 @@ TIMESERIES_COLUMNS = ("t_s", "T_max_C", "heat_W_per_m", "loss_W_per_m", "stored_
                       "torque_N_m_per_m", "force_x_N_per_m", "force_y_N_per_m")
 LINE_COLUMNS = ("t_s", "x_m", "y_m", "T_C", "vx_m_s", "vy_m_s", "p_Pa", "mu_Pa_s")
 PROBE_COLUMNS = ("t_s", "T_C")
+TRACER_COLUMNS = ("t_s", "x_m", "y_m", "T_C", "strain_rate_1_per_s")
 SAMPLE_KEYS = LINE_COLUMNS[3:]
 PARTICLE_SETS = ("workpiece", "tool", "wall", "tracer")
 ALL_SETS_PVD = "particles.pvd"
@@ -151,6 +155,9 @@ class Driver:
         self.lines: list[list[list[float]]] = [[] for _ in case["output"]["lines"]]
         self.probes: list[dict] = list(case["output"].get("probes", []))
         self.probe_rows: list[list[list[float]]] = [[] for _ in self.probes]
+        self.tracers: list[dict] = list(case["output"].get("tracers", []))
+        self.tracer_rows: list[list[list[float]]] = [[] for _ in self.tracers]
+        self._tracer_ids: np.ndarray | None = None
         self.series = {name: sio.VtuSeries(out_dir, name) for name in PARTICLE_SETS}
         self.warnings: list[str] = []
         self.melt_warned = False
@@ -179,6 +186,10 @@ class Driver:
             _, rows = sio.read_csv(self.out_dir / f"probe_{probe['name']}.csv")
             self.probe_rows[i] = [[sio.cell_float(c) for c in r] for r in rows
                                   if sio.cell_float(r[0]) <= t_c]
+        for i, tracer in enumerate(self.tracers):
+            _, rows = sio.read_csv(self.out_dir / f"tracer_{tracer['name']}.csv")
+            self.tracer_rows[i] = [[sio.cell_float(c) for c in r] for r in rows
+                                   if sio.cell_float(r[0]) <= t_c]
         for series in self.series.values():
             series.load(t_c)
         self.warnings = list(info.get("warnings", []))
@@ -198,9 +209,39 @@ class Driver:
             t = float(row.get("t_s", self.sim.time))
             for i in range(len(self.probes)):
                 self.probe_rows[i].append([t, float(T[i])])
+        if self.tracers:
+            self.record_tracers(float(row.get("t_s", self.sim.time)))
         T_max, T_melt = row.get("T_max_C"), self.case["material"]["T_melt_C"]
         if T_max is not None and T_max > T_melt:
             self.warn_melt(float(T_max), float(row.get("t_s", self.sim.time)))
+
+    def _tracer_set(self) -> str:
+        """The set whose particles are material points: the quasi-static scheme's passive tracers,
+        else the workpiece (the explicit scheme's particles are material points)."""
+        return "tracer" if len(self.sim.fields("tracer").get("x", ())) else "workpiece"
+
+    def record_tracers(self, t: float) -> None:
+        """A row of each seeded tracer: the material point that started nearest its start point
+        (found by its start position x0, so a resumed run follows the same one), its position,
+        T there (the SPH interpolation) and the strain rate of the nearest workpiece particle."""
+        from scipy.spatial import cKDTree
+
+        f = self.sim.fields(self._tracer_set())
+        ids = np.asarray(f["id"])
+        if self._tracer_ids is None:
+            starts = np.array([tr["start"] for tr in self.tracers], dtype=float)
+            _, k = cKDTree(np.asarray(f["x0"])).query(starts)
+            self._tracer_ids = ids[np.atleast_1d(k)]
+        order = np.argsort(ids)
+        at = order[np.searchsorted(ids[order], self._tracer_ids)]
+        points = np.asarray(f["x"])[at]
+        T = np.asarray(self.sim.sample(points)["T_C"], dtype=float)
+        w = self.sim.fields("workpiece")
+        _, near = cKDTree(np.asarray(w["x"])).query(points)
+        rate = np.asarray(w["strain_rate"])[np.atleast_1d(near)]
+        for i in range(len(self.tracers)):
+            self.tracer_rows[i].append([t, float(points[i, 0]), float(points[i, 1]), float(T[i]),
+                                        float(rate[i])])
 
     def warn_melt(self, T_max: float, t: float) -> None:
         if not self.melt_warned:
@@ -245,6 +286,8 @@ class Driver:
         sio.write_csv(self.out_dir / TIMESERIES, self.columns, self.rows)
         for probe, rows in zip(self.probes, self.probe_rows):
             sio.write_csv(self.out_dir / f"probe_{probe['name']}.csv", PROBE_COLUMNS, rows)
+        for tracer, rows in zip(self.tracers, self.tracer_rows):
+            sio.write_csv(self.out_dir / f"tracer_{tracer['name']}.csv", TRACER_COLUMNS, rows)
 
     def checkpoint(self) -> None:
         """Flushes the outputs, then writes the core's state with the driver's record in it (one
@@ -288,8 +331,16 @@ class Driver:
         domain = self.case["domain"]
         joint = domain["joint_y"] if domain["kind"] == "fsw-plate" else None
         path = self.out_dir / FIGURES / f"mixing_t{_time_label(t)}s.png"
-        mixing_figure(path, fields["x"], fields["side"], t=t, joint_y=joint,
-                      **self._tool_drawing(t))
+        tool = self.case["tool"]
+        omega, speed = tool["angular_velocity"], tool["travel_speed"]
+        # Below the pin its surface moves at +omega R along x: the advancing side where that is
+        # the direction of travel.
+        advancing_below = (omega > 0) == (speed > 0) if omega and speed and joint is not None \
+            else None
+        paths = [(tr["name"], np.asarray(rows, dtype=float).reshape(-1, 5)[:, 1:3])
+                 for tr, rows in zip(self.tracers, self.tracer_rows)]
+        mixing_figure(path, fields["x"], fields["side"], t=t, joint_y=joint, paths=paths,
+                      advancing_below=advancing_below, **self._tool_drawing(t))
 
     def end_figures(self) -> None:
         """The temperature field and the temperature along each line."""
@@ -475,7 +526,7 @@ def _clear_previous(out_dir: Path) -> None:
     for name in (RESOLVED_CASE, LOG, TIMESERIES, SUMMARY, REPORT, sio.CHECKPOINT_BIN,
                  sio.CHECKPOINT_JSON):
         (out_dir / name).unlink(missing_ok=True)
-    for pattern in ["line_*.csv", "probe_*.csv", ALL_SETS_PVD] + [f"{s}.pvd" for s in PARTICLE_SETS]:
+    for pattern in ["line_*.csv", "probe_*.csv", "tracer_*.csv", ALL_SETS_PVD] + [f"{s}.pvd" for s in PARTICLE_SETS]:
         for path in out_dir.glob(pattern):
             path.unlink()
     for s in PARTICLE_SETS:

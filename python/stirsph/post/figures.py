@@ -95,9 +95,12 @@ def _draw_tool(ax, centre, radius: float | None, boundary_x) -> list:
 def mixing_figure(path: str | Path, x: np.ndarray, side: np.ndarray, *, t: float | None = None,
                   tool_centre: Sequence[float] | None = None, tool_radius: float | None = None,
                   boundary_x: np.ndarray | None = None, joint_y: float | None = None,
-                  dx: float | None = None) -> Path:
+                  dx: float | None = None, paths: Sequence[tuple[str, np.ndarray]] = (),
+                  advancing_below: bool | None = None) -> Path:
     """Material points coloured by the side of the joint line they started on (the paper's
-    figures 5 and 12), the pin drawn as a circle.
+    figures 5 and 12), the pin drawn as a circle; ``paths`` (name, (k, 2) positions in m) drawn
+    as path lines with their names, and, with ``advancing_below`` (True when the advancing side
+    is below the joint line), the advancing and retreating sides named at the plate's edge.
 
     ``x`` (n, 2) positions in m, ``side`` (n,) 0 (started below the joint line) or 1 (above).
     """
@@ -113,6 +116,19 @@ def mixing_figure(path: str | Path, x: np.ndarray, side: np.ndarray, *, t: float
                                  label=label, zorder=2))
     if joint_y is not None:
         ax.axhline(joint_y * MM, color="0.3", linewidth=0.6, linestyle=":", zorder=0)
+        if advancing_below is not None:
+            below, above = ("advancing side", "retreating side") if advancing_below else \
+                ("retreating side", "advancing side")
+            x_text = extent[0] * MM + 0.02 * (extent[1] - extent[0]) * MM
+            for y, text, va in ((extent[2], below, "bottom"), (extent[3], above, "top")):
+                ax.text(x_text, y * MM, text, fontsize="x-small", va=va, color="0.2", zorder=4)
+    for name, p in paths:
+        p = np.asarray(p, dtype=float).reshape(-1, 2) * MM
+        ax.plot(p[:, 0], p[:, 1], color="k", linewidth=0.8, zorder=3)
+        if len(p):
+            ax.plot(p[-1, 0], p[-1, 1], "o", color="k", ms=2.5, zorder=3)
+            ax.annotate(name, p[-1], fontsize="x-small", xytext=(3, 3),
+                        textcoords="offset points", zorder=4)
     boundary = _draw_tool(ax, tool_centre, tool_radius, boundary_x)
     legend = fig.legend(loc="outside lower center", ncols=2, fontsize="small")
     for handle in legend.legend_handles:
