@@ -28,7 +28,7 @@ from matplotlib.patches import Circle
 from scipy.interpolate import LinearNDInterpolator
 from scipy.spatial import Delaunay, cKDTree
 
-from .figures import MM, _draw_tool, _fit_markers, _new_figure, save_png
+from .figures import MM, _draw_tool, _fit_markers, _new_figure, _particle_axes, save_png
 
 #: Grid points farther than this many particle spacings from every particle are not drawn.
 REACH = 1.5
@@ -229,14 +229,7 @@ def field_figure(path: str | Path, x: np.ndarray, values: np.ndarray, label: str
     width, height = window[1] - window[0], window[3] - window[2]
     wide = width > 1.5 * height
     fig = _new_figure(7.0, 4.2) if wide else _new_figure(6.0, 4.8)
-    ax = fig.add_subplot()
-    ax.set_aspect("equal")
-    ax.set_xlim(window[0] * MM, window[1] * MM)
-    ax.set_ylim(window[2] * MM, window[3] * MM)
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("y (mm)")
-    name = title or label
-    ax.set_title(name if t is None else f"{name}, t = {t:g} s")
+    ax = _particle_axes(fig, window, t, title or label)
     ax.set_facecolor("0.93")
     Vm = np.ma.masked_invalid(np.clip(V, lo, hi))
     norm = colors.LogNorm(lo, hi) if log else colors.Normalize(lo, hi)
