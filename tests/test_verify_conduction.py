@@ -56,3 +56,23 @@ def test_fixed_walls_count_the_heat_they_take_as_loss(tmp_path):
     assert 0.3 * initial < loss < initial
     assert abs(stored + loss) / loss < 1e-9
     assert abs(stored + loss) / loss < 1e-14  # measured 6.1e-16 (2026-12-20): rounding
+
+
+@pytest.mark.parametrize("kernel,printed_above", [("gaussian", 0.003), ("wendland-c2", 0.015)])
+def test_v5a_quasi_static_conduction_is_lattice_normalised(kernel, printed_above, tmp_path):
+    """V5a through the quasi-static scheme's sub-cycled conduction (`schemes/quasi_static/heat.rs`)
+    with the weld's kernels at h = 1.3 dx, at a small thermal step (cfl_thermal = 0.02, so that
+    the explicit Euler sub-steps' own diffusion does not hide the operator's): the printed
+    Cleary-Monaghan sum conducts with m_L k (0.9906 k for the Gaussian, 0.9627 k for Wendland C2),
+    the lattice-normalised one with k. Measured 2026-12-21, relative L2 error at t = 0.05 s:
+    Gaussian 0.26% normalised against 0.37% printed, Wendland C2 0.16% against 2.20%."""
+    vc = by_name("conduction-gaussian")
+    common = ['solver.scheme="quasi-static"', f'particles.kernel="{kernel}"', "solver.cfl_thermal=0.02"]
+    errs = {}
+    for form in ("lattice-normalised", "cleary-monaghan"):
+        _, summary, metrics = runner.run_one(vc, tmp_path / form, common + [f'thermal.conduction="{form}"'])
+        assert summary["status"] == "done"
+        errs[form] = metrics["l2_t0.05"].value
+    assert errs["lattice-normalised"] < 0.004, errs
+    assert errs["cleary-monaghan"] > printed_above, errs
+    assert errs["lattice-normalised"] < errs["cleary-monaghan"], errs

@@ -2,11 +2,12 @@
 //! speed, equation of state, materials, boundaries and the reference scales of the flow.
 use serde::{Deserialize, Serialize};
 
-use crate::case::{BoundaryVelocity, Case, DomainKind, InitialTemperature, LossEdges, SchemeKind, ThermalWalls, ToolThermal, CELSIUS_TO_KELVIN};
+use crate::case::{BoundaryVelocity, Case, ConductionForm, DomainKind, InitialTemperature, LossEdges, SchemeKind, ThermalWalls, ToolThermal, CELSIUS_TO_KELVIN};
 use crate::domain::WallShape;
 use crate::kernel::Kernel;
 use crate::material::{Thermal, ViscosityLaw};
 use crate::neighbors::Periodicity;
+use crate::physics::laplacian_moment::lattice_moment;
 use crate::physics::pressure::Eos;
 use crate::physics::viscous_cleary::kappa;
 use crate::tool::ToolMotion;
@@ -27,6 +28,10 @@ pub struct Model {
     pub kernel: Kernel,
     /// eta^2 = 0.01 h^2, regularisation of 1/r^2 in the pair terms.
     pub eta2: f64,
+    /// Factor on every conduction pair coefficient: 1 / m_L, the inverse of the Cleary-Monaghan
+    /// sum's second moment on the case's lattice (`thermal.conduction = "lattice-normalised"`,
+    /// `physics/laplacian_moment.rs`), or 1 (`"cleary-monaghan"`).
+    pub conduction_scale: f64,
     /// Inertia scaling s (>= 1): a = F / (s m).
     pub s: f64,
     pub eos: Eos,
@@ -217,6 +222,10 @@ impl Model {
             h,
             kernel,
             eta2: 0.01 * h * h,
+            conduction_scale: match case.thermal.conduction {
+                ConductionForm::LatticeNormalised => 1.0 / lattice_moment(&kernel, dx, 0.01 * h * h),
+                ConductionForm::ClearyMonaghan => 1.0,
+            },
             s,
             eos,
             c_eff,

@@ -37,6 +37,7 @@
 //! against 0.128 with moments every step (0.117 without the renormalisation).
 use rayon::prelude::*;
 
+use crate::kernel::Kernel;
 use crate::model::Model;
 use crate::particles::ParticleSet;
 use crate::schemes::neighbors::{for_each_support_pair, SetNeighbors};
@@ -65,6 +66,33 @@ pub fn clamp_moment(m: f64) -> f64 {
 #[inline(always)]
 pub fn pair_factor(m_a: f64, m_b: f64) -> f64 {
     2.0 / (m_a + m_b)
+}
+
+/// The moment m_L = (1 / 2d) sum_b L_ab r_ab^2 of a particle of a complete square (2D) or cubic
+/// (3D) lattice of spacing `dx`, every particle of volume dx^d, with the kernel's dimension, h and
+/// `eta2`: the factor by which the printed Morris / Cleary-Monaghan sum scales the Laplacian in
+/// the interior of the initial lattice (Gaussian at h = 1.3 dx 0.9906, Wendland C2 0.9627, cubic
+/// spline 0.9998 in 2D). The conduction operator divides by it (`thermal.conduction =
+/// "lattice-normalised"`, `model.rs`): one constant of the case, so the sum stays antisymmetric
+/// (conservative) and truncated supports at the walls keep their printed weights.
+pub fn lattice_moment(kernel: &Kernel, dx: f64, eta2: f64) -> f64 {
+    let dim = kernel.dim;
+    let n = (kernel.support_radius() / dx).ceil() as i64;
+    let (r3, mut m) = (if dim == 3 { n } else { 0 }, 0.0);
+    for i in -n..=n {
+        for j in -n..=n {
+            for l in -r3..=r3 {
+                if i == 0 && j == 0 && l == 0 {
+                    continue;
+                }
+                let x_ab = [i as f64 * dx, j as f64 * dx, l as f64 * dx];
+                let r2 = x_ab.iter().map(|c| c * c).sum::<f64>();
+                let lap = 2.0 * dx.powi(dim as i32) * kernel.f_over_r(r2.sqrt()) * r2 / (r2 + eta2);
+                m += -lap * r2 / (2.0 * dim as f64);
+            }
+        }
+    }
+    m
 }
 
 /// Clamped m_a of every workpiece particle over its whole support (workpiece, tool and wall
@@ -123,6 +151,12 @@ mod tests {
             assert!((lapf - 4.0).abs() < 1e-12, "{k:?}: renormalised Laplacian of |x|^2 = {lapf}");
         }
         assert_eq!(clamp_moment(0.5), 1.0 - M_CLAMP);
+        // lattice_moment is the same sum.
+        for (k, expect) in [(KernelKind::CubicSpline, 0.9998), (KernelKind::Gaussian, 0.9904)] {
+            let kern = crate::kernel::Kernel::new(k, 2, 1.3e-3);
+            let m = lattice_moment(&kern, 1e-3, 0.01 * 1.3e-3 * 1.3e-3);
+            assert!((m - expect).abs() < 2e-4, "{k:?}: lattice_moment = {m}");
+        }
         assert_eq!(clamp_moment(f64::NAN), 1.0);
     }
 }

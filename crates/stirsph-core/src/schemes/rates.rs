@@ -226,6 +226,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
     let s = model.s;
     let kappa = model.kappa;
     let eta2 = model.eta2;
+    let cs = model.conduction_scale;
     let beta = model.beta;
     let h = model.h;
     let wt = model.work_thermal;
@@ -323,7 +324,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                 acc_phys = add(acc_phys, a_v);
                 o.heat += plastic_heating(beta, 0.5, a_v, v_ab);
                 let k_b = if model.second.is_some() { model.thermal_at(w.x0[b]).conductivity } else { th_a.conductivity };
-                cond += conduction(w.mass[b] / rho_b, rho_a, th_a.conductivity, k_b, t_a, w.temp[b], p.x_ab, p.r2, eta2, p.grad);
+                cond += cs * conduction(w.mass[b] / rho_b, rho_a, th_a.conductivity, k_b, t_a, w.temp[b], p.x_ab, p.r2, eta2, p.grad);
                 o.xsph = add(o.xsph, xsph(w.mass[b], rho_a, rho_b, va, w.v[b], p.w));
             }
 
@@ -385,7 +386,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                         o.power += dot(f, v_b);
                     }
                     if let Some(th) = bd.thermal {
-                        cond += conduction(set.mass[b] / wt.density, rho_a, wt.conductivity, th.conductivity, t_a, set.temp[b], p.x_ab, p.r2, eta2, p.grad);
+                        cond += cs * conduction(set.mass[b] / wt.density, rho_a, wt.conductivity, th.conductivity, t_a, set.temp[b], p.x_ab, p.r2, eta2, p.grad);
                     }
                     if bd.fixed_temperature {
                         // Dirichlet wall: the wall particle's temperature is extrapolated through
@@ -396,7 +397,7 @@ pub fn evaluate(model: &Model, t: f64, work: &mut ParticleSet, tool: &mut Partic
                         let (d_a, d_b) = bd.geometry.distances(xa, xb);
                         let t_w = set.temp[b];
                         let t_b = t_a - morris_beta(d_a, d_b, d_min) * (t_a - t_w);
-                        o.loss -= conduction(set.mass[b] / rho_b, rho_a, th_a.conductivity, k_b, t_a, t_b, p.x_ab, p.r2, eta2, p.grad);
+                        o.loss -= cs * conduction(set.mass[b] / rho_b, rho_a, th_a.conductivity, k_b, t_a, t_b, p.x_ab, p.r2, eta2, p.grad);
                     }
                 }
             }
@@ -461,6 +462,7 @@ fn boundary_rates(model: &Model, set: &mut ParticleSet, work: &ParticleSet, list
     }
     let wt = model.work_thermal;
     let eta2 = model.eta2;
+    let cs = model.conduction_scale;
     let s: &ParticleSet = set;
     let res: Vec<(f64, f64)> = (0..s.len())
         .into_par_iter()
@@ -475,7 +477,7 @@ fn boundary_rates(model: &Model, set: &mut ParticleSet, work: &ParticleSet, list
                 let p = pair(model, xb, work.x[a]);
                 drho += continuity(work.mass[a], sub(vb, work.v[a]), p.grad);
                 if let Some(th) = thermal {
-                    cond += conduction(work.mass[a] / work.rho[a], th.density, th.conductivity, wt.conductivity, s.temp[b], work.temp[a], p.x_ab, p.r2, eta2, p.grad);
+                    cond += cs * conduction(work.mass[a] / work.rho[a], th.density, th.conductivity, wt.conductivity, s.temp[b], work.temp[a], p.x_ab, p.r2, eta2, p.grad);
                 }
             }
             if let Some(th) = thermal {
@@ -483,7 +485,7 @@ fn boundary_rates(model: &Model, set: &mut ParticleSet, work: &ParticleSet, list
                     for &c in self_list.row(b) {
                         let c = c as usize;
                         let p = pair(model, xb, s.x[c]);
-                        cond += conduction(s.mass[c] / wt.density, th.density, th.conductivity, th.conductivity, s.temp[b], s.temp[c], p.x_ab, p.r2, eta2, p.grad);
+                        cond += cs * conduction(s.mass[c] / wt.density, th.density, th.conductivity, th.conductivity, s.temp[b], s.temp[c], p.x_ab, p.r2, eta2, p.grad);
                     }
                 }
                 (drho, cond / th.specific_heat)

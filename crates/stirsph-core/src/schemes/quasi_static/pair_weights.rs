@@ -39,6 +39,7 @@ pub fn pair_weights(model: &Model, work: &ParticleSet, others: [&ParticleSet; 2]
     let ww = &nb.ww;
     let cond = model.work_thermal.conductivity;
     let eta2 = model.eta2;
+    let cscale = model.conduction_scale;
     let nnz = ww.indices.len();
     let mut fv = vec![0.0; nnz];
     let mut kappa = vec![0.0; if cond > 0.0 { nnz } else { 0 }];
@@ -61,7 +62,7 @@ pub fn pair_weights(model: &Model, work: &ParticleSet, others: [&ParticleSet; 2]
                 fv_row[i] = fr * vol_b;
                 g = add(g, scale(x_ab, fr * vol_b));
                 if let Some(kr) = kappa_row.as_deref_mut() {
-                    kr[i] = conduction(vol_b, work.rho[a], cond, cond, 1.0, 0.0, x_ab, r2, eta2, scale(x_ab, fr));
+                    kr[i] = cscale * conduction(vol_b, work.rho[a], cond, cond, 1.0, 0.0, x_ab, r2, eta2, scale(x_ab, fr));
                 }
             }
             for (s, l) in others.iter().zip([&nb.wt, &nb.wl]) {

@@ -41,7 +41,7 @@ pub fn tool_heat(model: &Model, work: &ParticleSet, tool: &ParticleSet, nb: &Set
         let x_ab = per.min_image(sub(xa, xb));
         let r2 = dot(x_ab, x_ab);
         let fr = k.f_over_r(r2.sqrt());
-        conduction(vol_b, rho_a, k_a, k_b, 1.0, 0.0, x_ab, r2, eta2, scale(x_ab, fr))
+        model.conduction_scale * conduction(vol_b, rho_a, k_a, k_b, 1.0, 0.0, x_ab, r2, eta2, scale(x_ab, fr))
     };
     let rows = |n: usize, list: &crate::neighbors::NeighborList, f: &(dyn Fn(usize, usize) -> f64 + Sync)| -> Vec<f64> {
         (0..n).into_par_iter().flat_map_iter(|a| list.row(a).iter().map(move |&b| f(a, b as usize)).collect::<Vec<_>>()).collect()
