@@ -223,7 +223,9 @@ class Driver(DriverOutputs):
     def record_tracers(self, t: float) -> None:
         """A row of each seeded tracer: the material point that started nearest its start point
         (found by its start position x0, so a resumed run follows the same one), its position,
-        T there (the SPH interpolation) and the strain rate of the nearest workpiece particle."""
+        T there (the SPH interpolation; where that has too little support, a point next to the pin
+        at a coarse spacing, the nearest workpiece particle's T: a material point always has one)
+        and the strain rate of the nearest workpiece particle."""
         from scipy.spatial import cKDTree
 
         f = self.sim.fields(self._tracer_set())
@@ -238,7 +240,9 @@ class Driver(DriverOutputs):
         T = np.asarray(self.sim.sample(points)["T_C"], dtype=float)
         w = self.sim.fields("workpiece")
         _, near = cKDTree(np.asarray(w["x"])).query(points)
-        rate = np.asarray(w["strain_rate"])[np.atleast_1d(near)]
+        near = np.atleast_1d(near)
+        rate = np.asarray(w["strain_rate"])[near]
+        T = np.where(np.isfinite(T), T, np.asarray(w["T_C"], dtype=float)[near])
         for i in range(len(self.tracers)):
             self.tracer_rows[i].append([t, float(points[i, 0]), float(points[i, 1]), float(T[i]),
                                         float(rate[i])])
