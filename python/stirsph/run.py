@@ -82,7 +82,6 @@ TIMESERIES_COLUMNS = ("t_s", "T_max_C", "heat_W_per_m", "loss_W_per_m", "stored_
                       "torque_N_m_per_m", "force_x_N_per_m", "force_y_N_per_m")
 PROBE_COLUMNS = ("t_s", "T_C")
 TRACER_COLUMNS = ("t_s", "x_m", "y_m", "T_C", "strain_rate_1_per_s")
-SAMPLE_KEYS = LINE_COLUMNS[3:]
 PARTICLE_SETS = ("workpiece", "tool", "wall", "tracer")
 ALL_SETS_PVD = "particles.pvd"
 RESOLVED_CASE = "case.resolved.toml"
@@ -133,11 +132,6 @@ def new_simulation(case: dict):
 # --------------------------------------------------------------------------------------------
 # The driver
 # --------------------------------------------------------------------------------------------
-
-
-def _line_points(line: dict) -> np.ndarray:
-    return np.linspace(np.asarray(line["start"], float), np.asarray(line["end"], float),
-                       int(line["points"]))
 
 
 class Driver(DriverOutputs):
@@ -215,38 +209,6 @@ class Driver(DriverOutputs):
         if T_max is not None and T_max > T_melt:
             self.warn_melt(float(T_max), float(row.get("t_s", self.sim.time)))
 
-    def _tracer_set(self) -> str:
-        """The set whose particles are material points: the quasi-static scheme's passive tracers,
-        else the workpiece (the explicit scheme's particles are material points)."""
-        return "tracer" if len(self.sim.fields("tracer").get("x", ())) else "workpiece"
-
-    def record_tracers(self, t: float) -> None:
-        """A row of each seeded tracer: the material point that started nearest its start point
-        (found by its start position x0, so a resumed run follows the same one), its position,
-        T there (the SPH interpolation; where that has too little support, a point next to the pin
-        at a coarse spacing, the nearest workpiece particle's T: a material point always has one)
-        and the strain rate of the nearest workpiece particle."""
-        from scipy.spatial import cKDTree
-
-        f = self.sim.fields(self._tracer_set())
-        ids = np.asarray(f["id"])
-        if self._tracer_ids is None:
-            starts = np.array([tr["start"] for tr in self.tracers], dtype=float)
-            _, k = cKDTree(np.asarray(f["x0"])).query(starts)
-            self._tracer_ids = ids[np.atleast_1d(k)]
-        order = np.argsort(ids)
-        at = order[np.searchsorted(ids[order], self._tracer_ids)]
-        points = np.asarray(f["x"])[at]
-        T = np.asarray(self.sim.sample(points)["T_C"], dtype=float)
-        w = self.sim.fields("workpiece")
-        _, near = cKDTree(np.asarray(w["x"])).query(points)
-        near = np.atleast_1d(near)
-        rate = np.asarray(w["strain_rate"])[near]
-        T = np.where(np.isfinite(T), T, np.asarray(w["T_C"], dtype=float)[near])
-        for i in range(len(self.tracers)):
-            self.tracer_rows[i].append([t, float(points[i, 0]), float(points[i, 1]), float(T[i]),
-                                        float(rate[i])])
-
     def warn_melt(self, T_max: float, t: float) -> None:
         if not self.melt_warned:
             self.melt_warned = True
@@ -269,21 +231,6 @@ class Driver(DriverOutputs):
         entries = [(t, f, part) for part, series in enumerate(self.series.values())
                    for t, f in series.entries]
         sio.write_pvd(self.out_dir / ALL_SETS_PVD, sorted(entries, key=lambda e: (e[0], e[2])))
-
-    def sample_line(self, i: int) -> None:
-        """Samples line ``i`` at the current time and rewrites its CSV."""
-        line = self.case["output"]["lines"][i]
-        points = _line_points(line)
-        values = self.sim.sample(points)
-        t = float(self.sim.time)
-        cols = [np.asarray(values[k], dtype=float) for k in SAMPLE_KEYS]
-        for j, (x, y) in enumerate(points):
-            self.lines[i].append([t, float(x), float(y)] + [float(c[j]) for c in cols])
-        self.write_line(i)
-
-    def write_line(self, i: int) -> None:
-        name = self.case["output"]["lines"][i]["name"]
-        sio.write_csv(self.out_dir / f"line_{name}.csv", LINE_COLUMNS, self.lines[i])
 
     def flush(self) -> None:
         """Rewrites the time series and the probes (atomically)."""

@@ -1,7 +1,8 @@
-"""What a run writes besides its tables: the figures of the run folder and the engineer's summary
-(loads as engineers quote them, probe peaks, grain size, zones, the pin's wall layer), as the
-methods of :class:`DriverOutputs`, which the run driver (:class:`stirsph.run.Driver`) inherits.
-They read the driver's case, simulation and recorded rows; the file layout is in `run.py`."""
+"""What a run writes besides its time series: the sampling lines and the seeded tracers' rows,
+the figures of the run folder and the engineer's summary (loads as engineers quote them, probe
+peaks, grain size, zones, the pin's wall layer), as the methods of :class:`DriverOutputs`, which
+the run driver (:class:`stirsph.run.Driver`) inherits. They read the driver's case, simulation
+and recorded rows; the file layout is in `run.py`."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import numpy as np
 from . import io as sio
 
 LINE_COLUMNS = ("t_s", "x_m", "y_m", "T_C", "vx_m_s", "vy_m_s", "p_Pa", "mu_Pa_s")
+SAMPLE_KEYS = LINE_COLUMNS[3:]
 LOADS_REVOLUTION = "loads_revolution.csv"
 FIGURES = "figures"
 
@@ -18,8 +20,61 @@ def _time_label(t: float) -> str:
     return repr(float(t))
 
 
+def _line_points(line: dict) -> np.ndarray:
+    return np.linspace(np.asarray(line["start"], float), np.asarray(line["end"], float),
+                       int(line["points"]))
+
+
 class DriverOutputs:
-    """Figures and the engineer's summary of a run (mixed into :class:`stirsph.run.Driver`)."""
+    """Lines, tracers, figures and the engineer's summary of a run (mixed into
+    :class:`stirsph.run.Driver`)."""
+
+    def _tracer_set(self) -> str:
+        """The set whose particles are material points: the quasi-static scheme's passive tracers,
+        else the workpiece (the explicit scheme's particles are material points)."""
+        return "tracer" if len(self.sim.fields("tracer").get("x", ())) else "workpiece"
+
+    def record_tracers(self, t: float) -> None:
+        """A row of each seeded tracer: the material point that started nearest its start point
+        (found by its start position x0, so a resumed run follows the same one), its position,
+        T there (the SPH interpolation; where that has too little support, a point next to the pin
+        at a coarse spacing, the nearest workpiece particle's T: a material point always has one)
+        and the strain rate of the nearest workpiece particle."""
+        from scipy.spatial import cKDTree
+
+        f = self.sim.fields(self._tracer_set())
+        ids = np.asarray(f["id"])
+        if self._tracer_ids is None:
+            starts = np.array([tr["start"] for tr in self.tracers], dtype=float)
+            _, k = cKDTree(np.asarray(f["x0"])).query(starts)
+            self._tracer_ids = ids[np.atleast_1d(k)]
+        order = np.argsort(ids)
+        at = order[np.searchsorted(ids[order], self._tracer_ids)]
+        points = np.asarray(f["x"])[at]
+        T = np.asarray(self.sim.sample(points)["T_C"], dtype=float)
+        w = self.sim.fields("workpiece")
+        _, near = cKDTree(np.asarray(w["x"])).query(points)
+        near = np.atleast_1d(near)
+        rate = np.asarray(w["strain_rate"])[near]
+        T = np.where(np.isfinite(T), T, np.asarray(w["T_C"], dtype=float)[near])
+        for i in range(len(self.tracers)):
+            self.tracer_rows[i].append([t, float(points[i, 0]), float(points[i, 1]), float(T[i]),
+                                        float(rate[i])])
+
+    def sample_line(self, i: int) -> None:
+        """Samples line ``i`` at the current time and rewrites its CSV."""
+        line = self.case["output"]["lines"][i]
+        points = _line_points(line)
+        values = self.sim.sample(points)
+        t = float(self.sim.time)
+        cols = [np.asarray(values[k], dtype=float) for k in SAMPLE_KEYS]
+        for j, (x, y) in enumerate(points):
+            self.lines[i].append([t, float(x), float(y)] + [float(c[j]) for c in cols])
+        self.write_line(i)
+
+    def write_line(self, i: int) -> None:
+        name = self.case["output"]["lines"][i]["name"]
+        sio.write_csv(self.out_dir / f"line_{name}.csv", LINE_COLUMNS, self.lines[i])
 
     def _tool_drawing(self, t: float) -> dict:
         """Arguments that draw the pin and the boundary particles at time ``t``."""
