@@ -214,6 +214,7 @@ impl Model {
             ),
         };
         let pad = 2.0 * kernel.support_radius();
+        let eta2 = 0.01 * h * h;
         let bounds = [[bmin[0] - pad, bmin[1] - pad], [bmax[0] + pad, bmax[1] + pad]];
 
         Model {
@@ -221,9 +222,9 @@ impl Model {
             dx,
             h,
             kernel,
-            eta2: 0.01 * h * h,
+            eta2,
             conduction_scale: match case.thermal.conduction {
-                ConductionForm::LatticeNormalised => 1.0 / lattice_moment(&kernel, dx, 0.01 * h * h),
+                ConductionForm::LatticeNormalised => 1.0 / lattice_moment(&kernel, dx, eta2),
                 ConductionForm::ClearyMonaghan => 1.0,
             },
             s,
