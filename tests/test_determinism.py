@@ -250,7 +250,9 @@ def test_the_checkpoint_does_not_grow_with_the_run(cases, tmp_path):
                  "--set", "solver.end_time=0.8"]) == 0
     a, b = ((d / "checkpoint.bin").stat().st_size for d in (ref, longer))
     steps = [json.loads((d / "summary.json").read_text())["steps"] for d in (ref, longer)]
-    assert steps[1] > 1.8 * steps[0]
+    # Twice the time; the start-up's steps are shorter (235 to 0.4 s, 420 to 0.8 s with the wall
+    # layer, 2026-12-21), so the step count less than doubles.
+    assert steps[1] > 1.5 * steps[0]
     assert b / a < 1.05, (a, b)
 
 

@@ -16,8 +16,9 @@ pub const MAGIC: &[u8; 8] = b"STIRSPH\x01";
 /// material keys activation_energy, stir_strain_rate and grain_size; format 5 the quasi-static
 /// keys heating_between_solves and refresh_heating_change and the last step's heat; format 6 the
 /// key picard_method, the per-iteration Picard changes of a solve and the most iterations per solve;
-/// format 8 the key thermal.conduction.
-pub const FORMAT_VERSION: u32 = 8;
+/// format 8 the key thermal.conduction; format 9 the key solver.quasi_static.wall_layer and the
+/// wall layer's part of the last solve's heating.
+pub const FORMAT_VERSION: u32 = 9;
 
 /// The build: the crate's version and the git commit it was built from.
 pub fn build_id() -> String {

@@ -177,12 +177,17 @@ impl Simulation {
             let q = &self.case.solver.quasi_static;
             return vec![
                 format!(
-                    "every {} steps{}: neighbour search, Picard loop on mu(T, eps_eq) around the sparse Stokes solve ({}), pressure gauge, loads, heating",
+                    "every {} steps{}: neighbour search, Picard loop on mu(T, eps_eq) around the sparse Stokes solve ({}{}), pressure gauge, loads, heating",
                     q.refresh_every,
                     if q.refresh_heating_change > 0.0 { format!(" or when the heating has changed by {} since the solve", q.refresh_heating_change) } else { String::new() },
                     match q.linear_solver {
                         crate::case::LinearSolverKind::LdltBicgstab => "BiCGSTAB preconditioned by faer's LDL^T of the symmetric part, kept between solves; sparse LU fallback",
                         crate::case::LinearSolverKind::Lu => "faer sparse LU, kept as BiCGSTAB preconditioner",
+                    },
+                    if q.wall_layer == crate::case::WallLayer::Extrapolated && q.viscous_operator == crate::case::ViscousOperator::Central {
+                        "; the tool pairs with the viscosity of the wall layer at the extrapolated wall temperature"
+                    } else {
+                        ""
                     }
                 ),
                 "time step: min(advection_cfl h / |v|max, advection_angle_max / |omega|, heating_dT_max / max |dT/dt|)".into(),

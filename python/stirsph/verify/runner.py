@@ -45,7 +45,7 @@ SUMMARY_KEYS = ("particles", "steps", "dt_limit", "dt_median_s", "Mach", "Re_sca
 QS_SETTING_KEYS = (
     "solver.scheme", "solver.flow", "solver.boundary_velocity", "solver.cfl_thermal",
     *(f"solver.quasi_static.{k}" for k in (
-        "viscous_operator", "pressure_stabilisation", "refresh_every", "refresh_mu_change", "refresh_heating_change", "heating_between_solves",
+        "viscous_operator", "pressure_stabilisation", "refresh_every", "refresh_mu_change", "refresh_heating_change", "heating_between_solves", "wall_layer",
         "picard_tol", "picard_max", "advection_cfl", "heating_dT_max", "shifting",
         "reuse_factorisation")),
     "particles.dx", "particles.h_over_dx", "particles.kernel", "domain.kind",

@@ -136,6 +136,18 @@ pub enum HeatingBetweenSolves {
     Sampled,
 }
 
+/// The layer between the pin and its neighbouring particles (`schemes/quasi_static/wall_layer.rs`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq, Eq)]
+#[serde(rename_all = "kebab-case")]
+pub enum WallLayer {
+    /// The tool pairs of a particle see the harmonic-mean viscosity of a layer whose temperature
+    /// runs linearly from the particle's to the wall's, extrapolated with the particle's gradient.
+    #[default]
+    Extrapolated,
+    /// The tool pairs see the particle's own viscosity (the scheme before 2026-12-21).
+    None,
+}
+
 /// Parameters of the `quasi-static` scheme (`schemes/quasi_static`).
 #[derive(Clone, Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
@@ -165,6 +177,8 @@ pub struct QuasiStatic {
     #[serde(default = "default_linear_tolerance")]
     pub linear_tolerance: f64,
     pub heating_between_solves: HeatingBetweenSolves,
+    /// The pin's wall layer (central operator only).
+    pub wall_layer: WallLayer,
 }
 
 fn default_linear_tolerance() -> f64 {

@@ -38,6 +38,7 @@ use super::geometry::{build_ops, unit, velocity_gradient, Boundaries, ParticleOp
 use super::picard::Picard;
 use super::pressure_work::{pressure_work, PressureWork};
 use super::solver::LinearSolver;
+use super::wall_layer::WallHeat;
 use crate::case::{QuasiStatic, ViscousOperator};
 use crate::model::Model;
 use crate::particles::ParticleSet;
@@ -79,6 +80,8 @@ pub struct FlowField {
     pub dd: Vec<f64>,
     /// Plastic heating per workpiece particle, beta x dissipation (W/m3).
     pub heating: Vec<f64>,
+    /// The wall layer's part of `heating` and its state (`wall_layer.rs`; empty without it).
+    pub wall: WallHeat,
     pub loads: Loads,
     pub report: SolveReport,
 }
@@ -100,7 +103,7 @@ pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet
     let mut report = SolveReport::default();
     let mut ops: Vec<ParticleOps>;
     loop {
-        ops = build_ops(model, t, work, bd, nb, &mu, op);
+        ops = build_ops(model, t, work, bd, nb, &mu, op, q.wall_layer);
         let mut sys = assemble(&ops, h, q.pressure_stabilisation, op, &body);
         if !held.is_empty() {
             super::zone::hold_at_rest(&mut sys, held);
@@ -162,6 +165,14 @@ pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet
     } else {
         (0..n).map(|a| model.beta * 2.0 * work.mu[a] * dd[a]).collect()
     };
+    // The wall layer's part of the heating (its tool pairs') and its state, for the heat steps.
+    let wall = if ops.iter().any(|o| o.wall.is_some()) {
+        let q: Vec<f64> = (0..n).into_par_iter().map(|a| if ops[a].wall.is_some() { model.beta * central_tool_dissipation(&ops[a], a, &work.v) } else { 0.0 }).collect();
+        let (dt, mu_w) = ops.iter().map(|o| o.wall.unwrap_or((0.0, 0.0))).unzip();
+        WallHeat { q, dt, mu: mu_w }
+    } else {
+        WallHeat::default()
+    };
     let loads = loads(model, work, &ops, bd, &heating, op == ViscousOperator::Central);
     report.pressure_work = pressure_work(work, &ops, bd.pin);
     report.loads_s = t_l.elapsed().as_secs_f64();
@@ -170,7 +181,7 @@ pub fn solve_flow(model: &Model, q: &QuasiStatic, t: f64, work: &mut ParticleSet
     report.torque_arm_wall = loads.1[2];
     report.wall_s = start.elapsed().as_secs_f64();
     report.operators_s = report.wall_s - report.linear_solve_s - report.loads_s;
-    Ok(FlowField { dd, heating, loads: loads.0, report })
+    Ok(FlowField { dd, heating, wall, loads: loads.0, report })
 }
 
 /// Power per unit volume (W/m3) that the central pair forces dissipate at a (see the module doc).
@@ -187,6 +198,19 @@ pub fn central_dissipation(o: &ParticleOps, a: usize, v: &[V2]) -> f64 {
         p += w.k * dot(e, w.rel_central(va)) * dot(e, sub(va, w.v_b));
     }
     p
+}
+
+/// The part of `central_dissipation` in a's tool pairs (W/m3).
+pub fn central_tool_dissipation(o: &ParticleOps, a: usize, v: &[V2]) -> f64 {
+    let va = v[a];
+    o.bnd
+        .iter()
+        .filter(|w| w.side == Side::Tool)
+        .map(|w| {
+            let e = unit(w.x_ab);
+            w.k * dot(e, w.rel_central(va)) * dot(e, sub(va, w.v_b))
+        })
+        .sum()
 }
 
 /// (loads, lab-frame torque).

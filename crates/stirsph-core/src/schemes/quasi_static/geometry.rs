@@ -10,7 +10,8 @@
 //! live on the workpiece only).
 use rayon::prelude::*;
 
-use crate::case::{BoundaryVelocity, ViscousOperator};
+use super::wall_layer::{layer_viscosity, wall_temperature};
+use crate::case::{BoundaryVelocity, ViscousOperator, WallLayer};
 use crate::domain::WallShape;
 use crate::model::Model;
 use crate::neighbors::NeighborList;
@@ -125,6 +126,9 @@ pub struct ParticleOps {
     pub mu: f64,
     /// grad mu (corrected, workpiece neighbours).
     pub grad_mu: V2,
+    /// With the pin's wall layer, for a particle with tool pairs: (T_w - T_a, mu_w)
+    /// (`wall_layer.rs`); the tool pairs' c and k carry mu_w instead of mu_a.
+    pub wall: Option<(f64, f64)>,
 }
 
 /// Boundary sets as the scheme sees them.
@@ -152,8 +156,9 @@ fn mat_vec(m: [[f64; 2]; 2], v: V2) -> V2 {
     [m[0][0] * v[0] + m[0][1] * v[1], m[1][0] * v[0] + m[1][1] * v[1]]
 }
 
-/// Builds the operator weights of every workpiece particle at time `t` with viscosities `mu`.
-pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb: &SetNeighbors, mu: &[f64], op: ViscousOperator) -> Vec<ParticleOps> {
+/// Builds the operator weights of every workpiece particle at time `t` with viscosities `mu`
+/// (the tool pairs with the wall layer's, `wall_layer.rs`, where `wall` asks for it).
+pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb: &SetNeighbors, mu: &[f64], op: ViscousOperator, wall: WallLayer) -> Vec<ParticleOps> {
     let need_grad_mu = op == ViscousOperator::FullStress;
     let central = op == ViscousOperator::Central;
     let k = model.kernel;
@@ -161,6 +166,7 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
     let per = model.periodic;
     let extrapolate = model.boundary_velocity == BoundaryVelocity::Extrapolated;
     let d_min = 0.5 * model.dx;
+    let wall_layer = central && wall == WallLayer::Extrapolated && bd.pin.is_some();
     let _ = t;
     let moment = laplacian_moments(model, work, bd.tool, bd.wall, nb);
     let corr = if central { central_corrections(model, work, bd.tool, bd.wall, nb) } else { Vec::new() };
@@ -254,6 +260,28 @@ pub fn build_ops(model: &Model, t: f64, work: &ParticleSet, bd: &Boundaries, nb:
                 if need_grad_mu {
                     gmu = add(gmu, scale(w.g_w, mu[w.b as usize] - mu_a));
                 }
+            }
+            // The pin's wall layer (`wall_layer.rs`): the tool pairs see the layer's viscosity.
+            if wall_layer && ops.bnd.iter().any(|w| w.side == Side::Tool) {
+                let (c, r, _, _) = bd.pin.expect("tool neighbours need a pin");
+                let ta = work.temp[a];
+                let mut grad_t = [0.0; 2];
+                for w in ops.work.iter() {
+                    grad_t = add(grad_t, scale(w.g_w, work.temp[w.b as usize] - ta));
+                }
+                let rel = sub(xa, c);
+                let dist = norm(rel);
+                let t_w = wall_temperature(ta, grad_t, scale(rel, 1.0 / dist), dist - r);
+                // The layer's viscosity relative to the law's at T_a (exactly 1 where T_w = T_a),
+                // applied to the iterate mu_a (the Picard iteration's, `picard.rs`).
+                let eps = work.strain_rate[a];
+                let f = layer_viscosity(&model.law, ta, t_w, eps, xa) / model.law.mu_at(ta, eps, xa);
+                let mu_w = f * mu_a;
+                for w in ops.bnd.iter_mut().filter(|w| w.side == Side::Tool) {
+                    w.c *= f;
+                    w.k *= f;
+                }
+                ops.wall = Some((t_w - ta, mu_w));
             }
             for w in ops.bnd.iter_mut() {
                 w.g_all = mat_vec(ia, w.vgrad);

@@ -8,7 +8,8 @@
 //! had there (the particle's own right after a solve, the sampled one between solves:
 //! `advection::heating_viscosity`): the velocity field is frozen between solves, so the power the
 //! frozen field dissipates in a particle that softens falls with its viscosity, within the step
-//! too. The heating is therefore
+//! too. With the pin's wall layer (`wall_layer.rs`) the part of q_a that a's tool pairs dissipate
+//! falls with the layer's viscosity mu_w(T_a^k, T_a^k + Delta T_w) / mu_w instead. The heating is therefore
 //! self-limiting inside the step (dq/dT < 0), and the step needs no heating limit for
 //! stability: `mod.rs` bounds it by the net temperature rate instead (heating_dT_max). The pair coefficients
 //! kappa_ab = (dT_a/dt) / (T_a - T_b) of the conduction term are computed once per advection step
@@ -26,6 +27,7 @@ use crate::physics::losses::{edge_loss, face_loss};
 use crate::schemes::neighbors::SetNeighbors;
 
 use super::tool_heat::{tool_rates, work_from_tool, ToolHeat};
+use super::wall_layer::WallHeat;
 
 /// Number of sub-steps for a step dt (the workpiece's and a conducting tool's diffusion limits).
 pub fn substeps(model: &Model, dt: f64) -> usize {
@@ -60,12 +62,13 @@ pub struct HeatStep {
 }
 
 /// `q` is the solve's heating per unit volume (W/m3) of every workpiece particle and `mu_ref`
-/// the viscosity it was computed with (empty: q is held over the step); `kappa` the step's
+/// the viscosity it was computed with (empty: q is held over the step), `wall` the pin's wall
+/// layer's part of q (`wall_layer.rs`; empty: none), which falls with the layer's viscosity; `kappa` the step's
 /// conduction coefficients kappa_ab over `ww` (`pair_weights.rs`; empty without conduction);
 /// `fixed` more pairs and their coefficients (the coupled model's global thermal model's,
 /// `global_thermal.rs`), summed after those of `ww`.
 #[allow(clippy::too_many_arguments)]
-pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, kappa: &[f64], fixed: Option<(&NeighborList, &[f64])>, q: &[f64], mu_ref: &[f64], mut tool: Option<ToolStep>, dt: f64) -> HeatStep {
+pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, kappa: &[f64], fixed: Option<(&NeighborList, &[f64])>, q: &[f64], mu_ref: &[f64], wall: &WallHeat, mut tool: Option<ToolStep>, dt: f64) -> HeatStep {
     let n = substeps(model, dt);
     let ds = dt / n as f64;
     let th = model.work_thermal;
@@ -109,7 +112,7 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
                 if model.h_face > 0.0 {
                     loss += face_loss(model.h_face, ta, model.t0, model.thickness, w.rho[a]);
                 }
-                let qa = if mu_ref.is_empty() { q[a] } else { q[a] * (law.mu_at(ta, w.strain_rate[a], w.x[a]) / mu_ref[a]).min(1.0) };
+                let qa = if mu_ref.is_empty() { q[a] } else { wall.heating(law, a, ta, w.strain_rate[a], w.x[a], q[a], mu_ref[a]) };
                 ((cond - loss) / th.specific_heat, qa, loss * w.mass[a])
             })
             .collect();

@@ -36,12 +36,15 @@ pub mod solver;
 pub mod solver_policy;
 pub mod system_export;
 pub mod tool_heat;
+pub mod wall_layer;
 pub mod zone;
 
 #[cfg(test)]
 mod tests;
 #[cfg(test)]
 mod tests_weld;
+#[cfg(test)]
+mod tests_wall_layer;
 
 use serde::{Deserialize, Serialize};
 
@@ -168,6 +171,8 @@ pub struct LastSolve {
     /// and mu of every workpiece particle at the last solve.
     pub q: Vec<f64>,
     pub mu_solve: Vec<f64>,
+    /// The wall layer's part of q and its state (`wall_layer.rs`; empty without it).
+    pub wall: wall_layer::WallHeat,
     /// Largest |dT/dt| expected over the next step (K/s): conduction minus losses of the last
     /// sub-step plus the heating (of the new solve right after one).
     pub heat_rate_max: f64,
@@ -282,6 +287,7 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     cache.last.heat_rate_max = net_rate_max(model, &st.work, &cache.last.cond_rate, &q);
     cache.last.q = q;
     cache.last.mu_solve = st.work.mu.clone();
+    cache.last.wall = f.wall;
     cache.last.dd = f.dd;
     cache.last.loads = f.loads;
     cache.last.stats.profile.snapshot_s += t_snap.elapsed().as_secs_f64();
@@ -432,7 +438,10 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     let th = tool_heat::tool_heat(model, &st.work, &st.tool, nb);
     let tool = th.as_ref().map(|c| heat::ToolStep { set: &mut st.tool, nb, c });
     let fixed = cache.global.as_ref().map(|g| (&g.list, g.weights.kappa.as_slice()));
-    let hs = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, fixed, &heat_q, &heat_mu, tool, dt);
+    // The wall layer's split of the heating holds for the particle's own (carried) heating only.
+    let empty = wall_layer::WallHeat::default();
+    let wall = if fresh || carried { &cache.last.wall } else { &empty };
+    let hs = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, fixed, &heat_q, &heat_mu, wall, tool, dt);
     let (heat, loss) = (hs.heat, hs.loss);
     cache.last.heat_last_step = heat;
     cache.last.heat_rate_max = net_rate_max(model, &st.work, &hs.cond_rate, &hs.q_last);

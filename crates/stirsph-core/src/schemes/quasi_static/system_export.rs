@@ -29,7 +29,7 @@ pub fn system_of_state(model: &Model, q: &QuasiStatic, st: &State, mu: &[f64]) -
     let nb = neighbors::build(model, &st.work, &st.tool, &st.wall, false);
     let pin = model.pin.map(|p| (p.motion.centre(time), p.radius, p.motion.velocity, p.motion.omega));
     let bd = Boundaries { tool: &st.tool, wall: &st.wall, pin, walls: model.walls };
-    let ops = build_ops(model, time, &st.work, &bd, &nb, mu, q.viscous_operator);
+    let ops = build_ops(model, time, &st.work, &bd, &nb, mu, q.viscous_operator, q.wall_layer);
     let body: Vec<_> = (0..st.work.len()).map(|a| scale(model.body_force, st.work.rho[a])).collect();
     assemble(&ops, model.h, q.pressure_stabilisation, q.viscous_operator, &body)
 }

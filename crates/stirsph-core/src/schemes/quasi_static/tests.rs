@@ -354,7 +354,7 @@ fn system_of(sim: &Simulation) -> (super::assembly::System, Vec<(f64, f64)>) {
     let nb = crate::schemes::neighbors::build(m, &st.work, &st.tool, &st.wall, false);
     let pin = m.pin.map(|p| (p.motion.centre(st.time), p.radius, p.motion.velocity, p.motion.omega));
     let bd = super::geometry::Boundaries { tool: &st.tool, wall: &st.wall, pin, walls: m.walls };
-    let ops = super::geometry::build_ops(m, st.time, &st.work, &bd, &nb, &st.work.mu, q.viscous_operator);
+    let ops = super::geometry::build_ops(m, st.time, &st.work, &bd, &nb, &st.work.mu, q.viscous_operator, q.wall_layer);
     let w = &st.work;
     let mv = (0..w.len()).map(|a| (w.mu[a], w.mass[a] / w.rho[a])).collect();
     (super::assembly::assemble(&ops, m.h, q.pressure_stabilisation, q.viscous_operator, &[]), mv)

@@ -35,6 +35,7 @@ use serde::{Deserialize, Serialize};
 
 use super::assembly::System;
 use super::flow::{solve_flow, FlowField};
+use super::wall_layer::WallHeat;
 use super::geometry::Boundaries;
 use super::solver::LinearSolver;
 use super::QsProfile;
@@ -144,6 +145,7 @@ pub fn solve_zone(model: &Model, q: &QuasiStatic, zone: &FlowZone, time: f64, ce
     let law = &model.law;
     let rest: Vec<f64> = (0..n).into_par_iter().map(|a| law.mu_at(w.temp[a], 0.0, w.x[a])).collect();
     let (mut dd, mut heating) = (vec![0.0; n], vec![0.0; n]);
+    let mut layer = if f.wall.is_empty() { WallHeat::default() } else { WallHeat { q: vec![0.0; n], dt: vec![0.0; n], mu: vec![0.0; n] } };
     for a in 0..n {
         w.v[a] = [0.0, 0.0];
         w.p[a] = 0.0;
@@ -158,9 +160,14 @@ pub fn solve_zone(model: &Model, q: &QuasiStatic, zone: &FlowZone, time: f64, ce
         w.strain_rate[a] = work.strain_rate[k];
         dd[a] = f.dd[k];
         heating[a] = f.heating[k];
+        if !f.wall.is_empty() {
+            layer.q[a] = f.wall.q[k];
+            layer.dt[a] = f.wall.dt[k];
+            layer.mu[a] = f.wall.mu[k];
+        }
     }
     let sub_heating = f.heating;
-    let field = FlowField { dd, heating, loads: f.loads, report: f.report };
+    let field = FlowField { dd, heating, wall: layer, loads: f.loads, report: f.report };
     let held = m.held.iter().filter(|&&h| h).count();
     Ok(ZoneSolve { field, work, wall, heating: sub_heating, held })
 }

@@ -1,0 +1,66 @@
+//! Verification of the pin's wall layer (`wall_layer.rs`): Taylor-Couette flow (V4's annulus)
+//! with a temperature that falls steeply from the inner wall, so that the paper's linear law puts
+//! the viscosity at its floor at the wall and 100 times higher within the first spacing, as at
+//! the weld's pin.
+use super::tests::{annulus, R1, R2};
+use crate::case::{ViscosityLawKind, ViscousOperator, WallLayer};
+use crate::sim::Simulation;
+
+const W: f64 = 20.0;
+/// The temperature falls linearly from T_melt at R1 to T_ref at R1 + L.
+const L: f64 = 3e-3;
+
+/// mu(r) of the case's law for T(r).
+fn mu_exact(sim: &Simulation, r: f64) -> f64 {
+    sim.model.law.mu_at(temperature(sim, r), 0.0, [r, 0.0])
+}
+
+fn temperature(sim: &Simulation, r: f64) -> f64 {
+    let crate::material::ViscosityLaw::LinearTemperature(l) = &sim.model.law else { unreachable!() };
+    l.t_melt - (l.t_melt - l.t_ref) * ((r - R1) / L).clamp(0.0, 1.0)
+}
+
+/// (torque error of the solve, heat / (beta power) - 1, exact torque): M = 2 pi W / int_R1^R2 dr /
+/// (mu(r) r^3) for the azimuthal Couette flow with mu(r) (the shear stress M / (2 pi r^2) =
+/// mu r d(u/r)/dr).
+fn couette(dx: f64, wall: WallLayer) -> (f64, f64, f64) {
+    let mut c = annulus(dx, ViscousOperator::Central);
+    c.material.viscosity_law = ViscosityLawKind::LinearTemperature;
+    c.material.linear_temperature.a = 2e8;
+    c.solver.quasi_static.wall_layer = wall;
+    let mut sim = Simulation::new(c.clone()).unwrap();
+    for i in 0..sim.state.work.len() {
+        let x = sim.state.work.x[i];
+        sim.state.work.temp[i] = temperature(&sim, (x[0] * x[0] + x[1] * x[1]).sqrt());
+    }
+    {
+        let Simulation { model, case, state, qs, .. } = &mut sim;
+        super::refresh(model, &case.solver.quasi_static, state, qs.as_mut().unwrap()).unwrap();
+    }
+    let n = 200_000;
+    let dr = (R2 - R1) / n as f64;
+    let integral: f64 = (0..n).map(|k| R1 + (k as f64 + 0.5) * dr).map(|r| dr / (mu_exact(&sim, r) * r * r * r)).sum();
+    let exact = 2.0 * std::f64::consts::PI * W / integral;
+    let loads = sim.qs.as_ref().unwrap().last.loads;
+    (loads.torque / exact - 1.0, loads.heat / (sim.model.beta * loads.power) - 1.0, exact)
+}
+
+/// Measured (2026-12-21, exact torque 2.098e4 N m/m): without the layer the torque is +203% at
+/// dx = 0.5 mm and +131% at 0.25 mm (the wall pairs carry the first particle's viscosity, 125
+/// and 63 times the wall's), with it -20.0% and -10.0% (first order in dx). Asserted: with the
+/// layer within 25% and 13%, at most a fifth of the error without it, converging at an order of
+/// at least 0.7, and the heat its pair dissipation (heat = beta x power to 1e-3).
+#[test]
+fn wall_layer_gives_the_couette_torque_of_a_steep_viscosity_at_the_wall() {
+    let mut errs = Vec::new();
+    for (dx, bound) in [(5e-4, 0.25), (2.5e-4, 0.13)] {
+        let (e_none, _, exact) = couette(dx, WallLayer::None);
+        let (e_layer, heat, _) = couette(dx, WallLayer::Extrapolated);
+        eprintln!("dx = {dx:e}: exact torque {exact:.4e} N m/m, error without the layer {e_none:+.4}, with it {e_layer:+.4}; heat / (beta power) - 1 = {heat:.2e}");
+        assert!(e_layer.abs() < bound, "dx = {dx:e}: torque error with the wall layer {e_layer}");
+        assert!(5.0 * e_layer.abs() < e_none.abs(), "dx = {dx:e}: {e_layer} against {e_none} without the layer");
+        assert!(heat.abs() < 1e-3, "dx = {dx:e}: heat / (beta power) - 1 = {heat}");
+        errs.push(e_layer.abs());
+    }
+    assert!(errs[1] < 0.62 * errs[0], "order below 0.7: {errs:?}");
+}
