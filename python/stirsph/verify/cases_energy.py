@@ -150,7 +150,8 @@ class EnergyBalanceQS(EnergyBalance):
 keys and do not apply. The scheme has no inertia, so the ledger's kinetic energy is zero and the
 second check is the raw heat / (beta x tool work) over [1, 2] s.
 
-Both checks pass, and the fine run does better: heat / (beta x tool work) - 1 falls with dx, at
+Both checks pass. With the pin's wall layer (2026-12-21) heat / (beta x tool work) - 1 is 5.8e-4
+at 1 mm and 2.9e-4 at 0.8 mm. Before it, the fine run did better too: the ratio fell with dx, at
 about first order (eighth session, 2026-12-14, 2 threads, other runs sharing the cores; `python
 studies/v8qs_wall_layer.py --floor 1e-3`, which runs `stirsph run cases/verify/energy-balance.toml
 --set solver.scheme="quasi-static" --set particles.dx=DX` and measures the pin's wall layer on
@@ -249,7 +250,15 @@ plate only conducts (docs/model.md, "The coupled model"). The ledger checks that
 crosses the zone's edge is the same on both sides (one conduction operator over the plate, its
 fixed pairs built once); the second check that the work the tool supplies to the zone comes out as
 its heat, the held ring included (its particles take their half of the dissipation of their pairs
-with the zone)."""
+with the zone).
+
+The `--fine` run misses the suite's rule that a finer run do better (2026-12-21, with the pin's
+wall layer, `solver.quasi_static.wall_layer`): heat / (beta x tool work) - 1 is 3.2e-4 at 1 mm and
+1.07e-3 at 0.8 mm, both a tenth of the bound or less. At this level the metric is the work of the
+pressure forces, which changes from solve to solve (the batch standard error of
+`energy-balance-qs`, 2e-4 on a 1-s window) and with the heating trigger: with
+`refresh_heating_change = 0.1` the same two runs gave 4.6e-4 and 2.2e-4, and `energy-balance-qs`
+3.0e-4 and 1.5e-6 (5.8e-4 and 2.9e-4 at the default 0.2). The bound holds at both sizes."""
 
 
 CASES = [EnergyBalance(), EnergyBalanceQS(), EnergyBalanceCoupled()]
