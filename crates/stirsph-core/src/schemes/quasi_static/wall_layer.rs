@@ -42,8 +42,10 @@ use crate::material::linear_temperature::LinearTemperature;
 use crate::material::ViscosityLaw;
 use crate::vec2::V2;
 
-/// Midpoint points of the quadrature of 1/mu over the layer (laws without a closed form).
-pub const LAYER_POINTS: usize = 1024;
+/// Relative tolerance of the adaptive Simpson quadrature of 1/mu over the layer (laws without a
+/// closed form), and its deepest bisection.
+pub const LAYER_TOL: f64 = 1e-6;
+const LAYER_DEPTH: u32 = 24;
 
 /// The layer's temperature is never extrapolated by more than this from the particle's (K): a
 /// bound against a gradient spoiled by a disordered support, far above the weld's (about 30 K
@@ -59,7 +61,7 @@ pub fn wall_temperature(t_a: f64, grad_t: V2, normal: V2, d_a: f64) -> f64 {
 
 /// mu_w: the harmonic mean of mu(T) over a linear profile from `t_a` to `t_w`, exactly
 /// `law.mu_at(t_a, ..)` where t_w = t_a. Closed form for the paper's law with m = 1
-/// (`linear_inverse_integral`); the midpoint rule in `LAYER_POINTS` points otherwise.
+/// (`linear_inverse_integral`); adaptive Simpson quadrature (`LAYER_TOL`) otherwise.
 pub fn layer_viscosity(law: &ViscosityLaw, t_a: f64, t_w: f64, eps: f64, x: V2) -> f64 {
     if t_w == t_a {
         return law.mu_at(t_a, eps, x);
@@ -69,9 +71,30 @@ pub fn layer_viscosity(law: &ViscosityLaw, t_a: f64, t_w: f64, eps: f64, x: V2) 
             return (t_w - t_a) / (linear_inverse_integral(l, t_w) - linear_inverse_integral(l, t_a));
         }
     }
-    let n = LAYER_POINTS as f64;
-    let s: f64 = (0..LAYER_POINTS).map(|i| 1.0 / law.mu_at(t_a + (t_w - t_a) * (i as f64 + 0.5) / n, eps, x)).sum();
-    n / s
+    1.0 / mean_inverse(|t| law.mu_at(t, eps, x), t_a, t_w)
+}
+
+/// (1 / (t_w - t_a)) int_t_a^t_w dT / mu(T): adaptive Simpson in u = (T - t_a)/(t_w - t_a) on
+/// [0, 1] (Lyness' criterion |S2 - S1| <= 15 tol, a fixed bisection order: same input, same output).
+fn mean_inverse(mu: impl Fn(f64) -> f64, t_a: f64, t_w: f64) -> f64 {
+    let f = |u: f64| 1.0 / mu(t_a + (t_w - t_a) * u);
+    let (f0, f1, fm) = (f(0.0), f(1.0), f(0.5));
+    let whole = (f0 + 4.0 * fm + f1) / 6.0;
+    simpson(&f, 0.0, 1.0, f0, fm, f1, whole, LAYER_TOL * whole.abs(), LAYER_DEPTH)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn simpson(f: &impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fm: f64, fb: f64, whole: f64, tol: f64, depth: u32) -> f64 {
+    let m = 0.5 * (a + b);
+    let (lm, rm) = (0.5 * (a + m), 0.5 * (m + b));
+    let (flm, frm) = (f(lm), f(rm));
+    let left = (m - a) * (fa + 4.0 * flm + fm) / 6.0;
+    let right = (b - m) * (fm + 4.0 * frm + fb) / 6.0;
+    let delta = left + right - whole;
+    if depth == 0 || delta.abs() <= 15.0 * tol {
+        return left + right + delta / 15.0;
+    }
+    simpson(f, a, m, fa, flm, fm, left, 0.5 * tol, depth - 1) + simpson(f, m, b, fm, frm, fb, right, 0.5 * tol, depth - 1)
 }
 
 /// F(T) = int^T dT' / mu(T') for mu = max(mu_min, A (1 - theta)), theta = (T - T_ref)/(T_melt - T_ref)
@@ -131,8 +154,8 @@ mod tests {
 
     /// For mu = A (1 - theta) above its floor the harmonic mean over a linear profile is
     /// (mu_a - mu_w) / ln(mu_a / mu_w) exactly, for a ratio of 100 (2e7 against 2e5 Pa s: the
-    /// weld's first layer at the floor's edge); the midpoint rule of the other laws, applied to
-    /// this one, within 2e-3 of it (measured 1.6e-4 at 1024 points).
+    /// weld's first layer at the floor's edge); the adaptive quadrature of the other laws,
+    /// applied to this one, within 1e-5 of it.
     #[test]
     fn layer_viscosity_is_the_harmonic_mean_of_the_profile() {
         let l = law();
@@ -142,9 +165,15 @@ mod tests {
         let exact = (mu_a - mu_w) / (mu_a / mu_w).ln();
         let got = layer_viscosity(&l, t_a, t_w, 0.0, [0.0; 2]);
         assert!((got / exact - 1.0).abs() < 1e-12, "{got} {exact}");
-        let n = LAYER_POINTS as f64;
-        let mid = n / (0..LAYER_POINTS).map(|i| 1.0 / l.mu(t_a + (t_w - t_a) * (i as f64 + 0.5) / n, 0.0)).sum::<f64>();
-        assert!((mid / exact - 1.0).abs() < 2e-3, "midpoint {mid} against {exact}");
+        let rule = 1.0 / mean_inverse(|t| l.mu(t, 0.0), t_a, t_w);
+        eprintln!("adaptive Simpson against the closed form: {:.3e}", rule / exact - 1.0);
+        assert!((rule / exact - 1.0).abs() < 1e-5, "adaptive Simpson {rule} against {exact}");
+        // The weld's own first ring: 30 K below the floor's temperature, the wall 20 K above it.
+        let (t1, t2) = (t_w - 30.0, t_w + 20.0);
+        let closed = layer_viscosity(&l, t1, t2, 0.0, [0.0; 2]);
+        let rule = 1.0 / mean_inverse(|t| l.mu(t, 0.0), t1, t2);
+        eprintln!("across the floor: {:.3e}", rule / closed - 1.0);
+        assert!((rule / closed - 1.0).abs() < 1e-5, "adaptive Simpson across the floor {rule} against {closed}");
         // Across the floor's temperature: the two parts of the integral add up.
         let across = layer_viscosity(&l, t_a, t_w + 10.0, 0.0, [0.0; 2]);
         let parts = (t_w + 10.0 - t_a) / ((t_w - t_a) / exact + 10.0 / 2e5);
