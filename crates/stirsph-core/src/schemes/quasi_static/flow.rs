@@ -34,7 +34,7 @@
 use rayon::prelude::*;
 
 use super::assembly::assemble;
-use super::geometry::{build_ops, unit, velocity_gradient, Boundaries, ParticleOps, Side};
+use super::geometry::{build_ops, unit, velocity_gradient, BndNb, Boundaries, ParticleOps, Side};
 use super::picard::Picard;
 use super::pressure_work::{pressure_work, PressureWork};
 use super::solver::LinearSolver;
@@ -194,23 +194,22 @@ pub fn central_dissipation(o: &ParticleOps, a: usize, v: &[V2]) -> f64 {
         p += 0.5 * w.k * ev * ev;
     }
     for w in &o.bnd {
-        let e = unit(w.x_ab);
-        p += w.k * dot(e, w.rel_central(va)) * dot(e, sub(va, w.v_b));
+        p += boundary_dissipation(w, va);
     }
     p
 }
 
 /// The part of `central_dissipation` in a's tool pairs (W/m3).
 pub fn central_tool_dissipation(o: &ParticleOps, a: usize, v: &[V2]) -> f64 {
-    let va = v[a];
-    o.bnd
-        .iter()
-        .filter(|w| w.side == Side::Tool)
-        .map(|w| {
-            let e = unit(w.x_ab);
-            w.k * dot(e, w.rel_central(va)) * dot(e, sub(va, w.v_b))
-        })
-        .sum()
+    o.bnd.iter().filter(|w| w.side == Side::Tool).map(|w| boundary_dissipation(w, v[a])).sum()
+}
+
+/// A boundary pair's dissipation: its force times the real relative velocity,
+/// k_aB (e . (v_a - v_B,ghost)) (e . (v_a - v_B)).
+#[inline]
+fn boundary_dissipation(w: &BndNb, va: V2) -> f64 {
+    let e = unit(w.x_ab);
+    w.k * dot(e, w.rel_central(va)) * dot(e, sub(va, w.v_b))
 }
 
 /// (loads, lab-frame torque).
