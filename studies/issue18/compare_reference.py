@@ -5,7 +5,7 @@
 Prints the cumulative heat at 0.2/1/2/4/9 s, the window means over [8.5, 9] s (time means from
 the ledger integrals), T along A-A and B-B at 9 s at the reference points, and the RMS of the
 differences as a fraction of the temperature rise. The reference numbers are those of issue #18
-(body-fitted mesh solution; it agrees with the Brinkman one to 0.13% / 0.15% RMS).
+(`stirsph.verify.reference_weld`; `stirsph verify paper-weld` gives the same comparison as V9).
 """
 from __future__ import annotations
 
@@ -17,11 +17,13 @@ from pathlib import Path
 
 import numpy as np
 
-T0 = 25.0
-HEAT_REF = {0.2: 111600.0, 1.0: 301100.0, 2.0: 432500.0, 4.0: 613900.0, 9.0: 935600.0}
-AA_REF = {0.0: 472.1, 0.02: 489.6, 0.03: 440.1, 0.04: 312.2, 0.05: 274.2}  # x (m): T (C), y = 10 mm
-BB_REF = {0.0: 452.0, 0.005: 472.4, 0.015: 471.4, 0.02: 450.6}  # y (m): T (C), x = 25 mm
-LOADS_REF = {"heat_W_per_m": 52100.0, "torque_N_m_per_m": 2860.0}
+from stirsph.verify import reference_weld as _ref
+
+T0 = _ref.T0_C
+HEAT_REF = _ref.HEAT_J_PER_M
+AA_REF = _ref.LINE_AA_C  # x (m): T (C), y = 10 mm
+BB_REF = _ref.LINE_BB_C  # y (m): T (C), x = 25 mm
+LOADS_REF = {"heat_W_per_m": _ref.HEAT_W_PER_M, "torque_N_m_per_m": _ref.TORQUE_N_M_PER_M}
 
 
 def rows(run: Path) -> list[dict]:

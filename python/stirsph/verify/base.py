@@ -87,10 +87,20 @@ class VerifyCase:
     order_metric: str = ""
     #: Why the settings are what they are, written into the report.
     notes: str = ""
+    #: Whether ``stirsph verify`` without names runs it (False: only when named, e.g. V9, the
+    #: production weld against a mesh-based solution, which takes minutes).
+    in_suite: bool = True
+    #: What the SPH run is compared with, in the figure's legend.
+    reference_name: str = "exact"
 
     @property
     def case_file(self) -> Path:
         return CASES_DIR / f"{self.base or self.name}.toml"
+
+    @property
+    def case_file_label(self) -> str:
+        """The case file as the reports name it: relative to the repository's cases/."""
+        return f"cases/{self.case_file.relative_to(CASES_DIR.parent).as_posix()}"
 
     def evaluate(self, run_dir: Path, case: dict) -> tuple[dict[str, Metric], list[Panel]]:
         """The metrics of a finished run in ``run_dir`` and the panels of its figure."""

@@ -62,7 +62,7 @@ def validation_text(runs: Path, figures_rel: str = "validation") -> tuple[str, l
             continue
         d = runs / vc.name
         st = _load(d / "settings.json")
-        out += ["", f"## {vc.label} {vc.title} (`cases/verify/{vc.case_file.name}`)", ""]
+        out += ["", f"## {vc.label} {vc.title} (`{vc.case_file_label}`)", ""]
         if vc.overrides:
             out += ["Run as the case file with " + ", ".join(f"`{o}`" for o in vc.overrides)
                     + ".", ""]
@@ -88,7 +88,7 @@ def validation_text(runs: Path, figures_rel: str = "validation") -> tuple[str, l
         if fig.is_file():
             name = f"{vc.name}.png"
             copies.append((fig, name))
-            out += ["", f"![{vc.label} SPH against exact]({figures_rel}/{name})"]
+            out += ["", f"![{vc.label} SPH against {vc.reference_name}]({figures_rel}/{name})"]
     out.append("")
     return "\n".join(out), copies
 
@@ -119,7 +119,7 @@ def splice(old: str, new: str, names: list[str]) -> str:
         else:
             table_end = old.find("\n\n", old.find("| case | metric |"))
             old = old[:table_end + 1] + new_rows + old[table_end + 1:]
-        head = f"## {vc.label} {vc.title} (`cases/verify/{vc.case_file.name}`)\n"
+        head = f"## {vc.label} {vc.title} (`{vc.case_file_label}`)\n"
         n_sec = _section(new, head)
         if n_sec is None:
             continue

@@ -80,7 +80,8 @@ def summary_items(case: dict, summary: dict) -> dict:
     return {k: _get(summary, k) for k in keys if _get(summary, k) is not None}
 
 
-def comparison_figure(path: Path, panels: list[Panel], title: str) -> None:
+def comparison_figure(path: Path, panels: list[Panel], title: str,
+                      reference: str = "exact") -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -91,7 +92,7 @@ def comparison_figure(path: Path, panels: list[Panel], title: str) -> None:
     for ax, panel in zip(axes[0], panels):
         for i, c in enumerate(panel.curves):
             colour = f"C{i % 10}"
-            ax.plot(c.x, c.exact, "-", color=colour, lw=1.2, label=f"exact {c.label}")
+            ax.plot(c.x, c.exact, "-", color=colour, lw=1.2, label=f"{reference} {c.label}".strip())
             ax.plot(c.x, c.sph, "o", color=colour, ms=3, mfc="none", label=f"SPH {c.label}")
         ax.set_title(panel.title)
         ax.set_xlabel(panel.xlabel)
@@ -115,7 +116,7 @@ def report_text(vc: VerifyCase, case: dict, summary: dict, metrics: dict[str, Me
                 fine: list[dict] | None = None, orders: dict | None = None) -> str:
     ok = all(m.passed for m in metrics.values())
     lines = [f"# {vc.label} {vc.title} (`{vc.name}`)", "",
-             f"Case file: `cases/verify/{vc.case_file.name}`"
+             f"Case file: `{vc.case_file_label}`"
              + (" with " + ", ".join(f"`{o}`" for o in vc.overrides) if vc.overrides else "")
              + f". Status of the run: "
              f"{summary.get('status')}. Result: **{'PASS' if ok else 'FAIL'}**.", ""]
@@ -140,7 +141,8 @@ def report_text(vc: VerifyCase, case: dict, summary: dict, metrics: dict[str, Me
             order = (orders or {}).get(k)
             lines.append(f"| `{k}` | {vals} | {order:.2f} |" if order is not None
                          else f"| `{k}` | {vals} | - |")
-    lines += ["", "## SPH against exact", "", "![SPH against exact](compare.png)", ""]
+    lines += ["", f"## SPH against {vc.reference_name}", "",
+              f"![SPH against {vc.reference_name}](compare.png)", ""]
     return "\n".join(lines)
 
 
@@ -180,7 +182,8 @@ def run_one(vc: VerifyCase, out_dir: Path, overrides=(), progress=False,
                                  f"{summary.get('diagnosis', '')}")}
         return case, summary, metrics
     metrics, panels = vc.evaluate(out_dir, case)
-    comparison_figure(out_dir / "compare.png", panels, f"{vc.label} {vc.title}: SPH against exact")
+    comparison_figure(out_dir / "compare.png", panels,
+                      f"{vc.label} {vc.title}: SPH against {vc.reference_name}", vc.reference_name)
     return case, summary, metrics
 
 
@@ -189,7 +192,7 @@ def verify(names=None, fine=False, out="runs/verify", progress=False, echo=print
     """Runs the named cases (all when None); returns the content of verify.json."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    chosen = [by_name(n) for n in names] if names else list(CASES)
+    chosen = [by_name(n) for n in names] if names else [vc for vc in CASES if vc.in_suite]
     path = out / VERIFY_JSON
     result = sio_read_json(path)
     conv = sio_read_json(out / CONVERGENCE_JSON)
