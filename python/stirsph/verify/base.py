@@ -92,6 +92,9 @@ class VerifyCase:
     in_suite: bool = True
     #: What the SPH run is compared with, in the figure's legend.
     reference_name: str = "exact"
+    #: Its matplotlib format in the figure: a line for an exact solution, markers for values at
+    #: points.
+    reference_style: str = "-"
 
     @property
     def case_file(self) -> Path:

@@ -60,6 +60,7 @@ class PaperWeld(VerifyCase):
     name, label, title = "paper-weld", "V9", "The paper weld against a mesh-based solution"
     in_suite = False
     reference_name = "mesh reference"
+    reference_style = "s"
     #: dx = 0.5 mm and 0.35 mm.
     fine_factors = (0.5 / 0.35,)
     order_metric = "T_rms_AA"

@@ -81,7 +81,7 @@ def summary_items(case: dict, summary: dict) -> dict:
 
 
 def comparison_figure(path: Path, panels: list[Panel], title: str,
-                      reference: str = "exact") -> None:
+                      reference: str = "exact", reference_style: str = "-") -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -92,7 +92,8 @@ def comparison_figure(path: Path, panels: list[Panel], title: str,
     for ax, panel in zip(axes[0], panels):
         for i, c in enumerate(panel.curves):
             colour = f"C{i % 10}"
-            ax.plot(c.x, c.exact, "-", color=colour, lw=1.2, label=f"{reference} {c.label}".strip())
+            ax.plot(c.x, c.exact, reference_style, color=colour, lw=1.2, ms=5,
+                    label=f"{reference} {c.label}".strip())
             ax.plot(c.x, c.sph, "o", color=colour, ms=3, mfc="none", label=f"SPH {c.label}")
         ax.set_title(panel.title)
         ax.set_xlabel(panel.xlabel)
@@ -183,7 +184,8 @@ def run_one(vc: VerifyCase, out_dir: Path, overrides=(), progress=False,
         return case, summary, metrics
     metrics, panels = vc.evaluate(out_dir, case)
     comparison_figure(out_dir / "compare.png", panels,
-                      f"{vc.label} {vc.title}: SPH against {vc.reference_name}", vc.reference_name)
+                      f"{vc.label} {vc.title}: SPH against {vc.reference_name}", vc.reference_name,
+                      vc.reference_style)
     return case, summary, metrics
 
 

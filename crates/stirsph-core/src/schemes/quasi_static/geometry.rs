@@ -142,7 +142,7 @@ pub struct Boundaries<'a> {
 /// Bound of |grad mu| h / mu_a in the full-stress term.
 pub const GRAD_MU_CAP: f64 = 1.0;
 
-fn inv2(m: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
+pub(crate) fn inv2(m: [[f64; 2]; 2]) -> [[f64; 2]; 2] {
     let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
     let scale_ = 0.25 * (m[0][0].abs() + m[1][1].abs()).powi(2);
     if !(det.abs() > 1e-3 * scale_) {

@@ -27,7 +27,8 @@ use crate::physics::losses::{edge_loss, face_loss};
 use crate::schemes::neighbors::SetNeighbors;
 
 use super::tool_heat::{tool_rates, work_from_tool, ToolHeat};
-use super::wall_layer::WallHeat;
+use super::wall_layer::{self, WallHeat};
+use crate::vec2::V2;
 
 /// Number of sub-steps for a step dt (the workpiece's and a conducting tool's diffusion limits).
 pub fn substeps(model: &Model, dt: f64) -> usize {
@@ -68,7 +69,7 @@ pub struct HeatStep {
 /// `fixed` more pairs and their coefficients (the coupled model's global thermal model's,
 /// `global_thermal.rs`), summed after those of `ww`.
 #[allow(clippy::too_many_arguments)]
-pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, kappa: &[f64], fixed: Option<(&NeighborList, &[f64])>, q: &[f64], mu_ref: &[f64], wall: &WallHeat, mut tool: Option<ToolStep>, dt: f64) -> HeatStep {
+pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, kappa: &[f64], fixed: Option<(&NeighborList, &[f64])>, q: &[f64], mu_ref: &[f64], wall: &WallHeat, pin: Option<(V2, f64)>, mut tool: Option<ToolStep>, dt: f64) -> HeatStep {
     let n = substeps(model, dt);
     let ds = dt / n as f64;
     let th = model.work_thermal;
@@ -112,7 +113,17 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
                 if model.h_face > 0.0 {
                     loss += face_loss(model.h_face, ta, model.t0, model.thickness, w.rho[a]);
                 }
-                let qa = if mu_ref.is_empty() { q[a] } else { wall.heating(law, a, ta, w.strain_rate[a], w.x[a], q[a], mu_ref[a]) };
+                let qa = if mu_ref.is_empty() {
+                    q[a]
+                } else {
+                    // The wall's excess from the temperatures of this sub-step (the layer's
+                    // feedback on its own heating is stiff: about 20% of it per K of T_w).
+                    let dt_w = match pin {
+                        Some((c, r)) if wall.in_layer(a) => wall_layer::wall_excess(model, w, ww.row(a), a, c, r),
+                        _ => 0.0,
+                    };
+                    wall.heating(law, a, ta, dt_w, w.strain_rate[a], w.x[a], q[a], mu_ref[a])
+                };
                 ((cond - loss) / th.specific_heat, qa, loss * w.mass[a])
             })
             .collect();

@@ -21,6 +21,11 @@
 //! `heat` (sub-cycled conduction), `tool_heat` (a conducting tool), `zone` (the coupled model's
 //! flow zone: the solve restricted to the particles around the tool) and `global_thermal` (its
 //! global thermal model: the fixed particles' conduction pairs, built once).
+//!
+//! Environment (a diagnostic; it prints, it changes nothing): `STIRSPH_QS_TRACE=1` prints one line
+//! per solve (`qs-trace`: time, steps since the last solve, the frozen field's heating in the last
+//! step, the last and this solve's heating, the wall layer's share of it, the torque, and the first
+//! ring's mean T, wall excess and layer viscosity); `solver.rs` has the linear solve's.
 pub mod advection;
 pub mod assembly;
 pub mod flow;
@@ -280,6 +285,7 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     cache.last.stats.last = f.report.clone();
     let t_snap = std::time::Instant::now();
     let q: Vec<f64> = f.heating.clone();
+    let prev_heat = cache.last.loads.heat;
     cache.snapshot = Some(match &zone_set {
         None => Snapshot::new(model, c, [&st.work, &st.tool, &st.wall], &q, &st.work.mu),
         Some((work, wall, heating)) => Snapshot::new(model, c, [work, &st.tool, wall], heating, &work.mu),
@@ -291,6 +297,24 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     cache.last.dd = f.dd;
     cache.last.loads = f.loads;
     cache.last.stats.profile.snapshot_s += t_snap.elapsed().as_secs_f64();
+    if model.zone.is_none() && std::env::var_os("STIRSPH_QS_TRACE").is_some() {
+        // One line per solve (a diagnostic of the solve interval, not an output): the time, the
+        // steps since the last solve, the frozen field's heating in the last step, the last and
+        // this solve's heating (W/m), the wall layer's share of this solve's heating, the torque.
+        let vol = |a: usize| st.work.mass[a] / st.work.rho[a];
+        let q_all: f64 = (0..st.work.len()).map(|a| vol(a) * cache.last.q[a]).sum();
+        let q_wall: f64 = cache.last.wall.q.iter().enumerate().map(|(a, q)| vol(a) * q).sum();
+        let ring: Vec<usize> = (0..cache.last.wall.q.len()).filter(|&a| cache.last.wall.q[a] > 0.0).collect();
+        let nr = ring.len().max(1) as f64;
+        let dt_w = ring.iter().map(|&a| cache.last.wall.dt[a]).sum::<f64>() / nr;
+        let t_a = ring.iter().map(|&a| st.work.temp[a]).sum::<f64>() / nr - 273.15;
+        let mu_w = ring.iter().map(|&a| cache.last.wall.mu[a].ln()).sum::<f64>() / nr;
+        eprintln!(
+            "qs-trace t {:.6} steps {} heat_frozen {:.1} heat_prev {:.1} heat {:.1} wall_share {:.4} torque {:.1} ring {} T_ring_C {:.2} dT_wall {:.2} mu_wall_geo {:.4e}",
+            st.time, cache.last.since_solve, cache.last.heat_last_step, prev_heat, f.loads.heat,
+            if q_all > 0.0 { q_wall / q_all } else { 0.0 }, f.loads.torque, ring.len(), t_a, dt_w, mu_w.exp()
+        );
+    }
     cache.last.since_solve = 0;
     cache.last.time = st.time;
     Ok(f.loads)
@@ -441,7 +465,8 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     // The wall layer's split of the heating holds for the particle's own (carried) heating only.
     let empty = wall_layer::WallHeat::default();
     let wall = if fresh || carried { &cache.last.wall } else { &empty };
-    let hs = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, fixed, &heat_q, &heat_mu, wall, tool, dt);
+    let pin = model.pin.map(|p| (p.motion.centre(st.time), p.radius));
+    let hs = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, fixed, &heat_q, &heat_mu, wall, pin, tool, dt);
     let (heat, loss) = (hs.heat, hs.loss);
     cache.last.heat_last_step = heat;
     cache.last.heat_rate_max = net_rate_max(model, &st.work, &hs.cond_rate, &hs.q_last);

@@ -64,3 +64,53 @@ fn wall_layer_gives_the_couette_torque_of_a_steep_viscosity_at_the_wall() {
     }
     assert!(errs[1] < 0.62 * errs[0], "order below 0.7: {errs:?}");
 }
+
+/// The wall's excess that the heat steps re-extrapolate between solves (`wall_layer::wall_excess`)
+/// is the solve's: after a solve on the steep profile above, the two agree at every particle of the
+/// first ring to rounding; and on a linear field it is exactly -d_a grad(T) . n_a (the corrected
+/// gradient reproduces linear fields, also on the one-sided support next to the pin).
+#[test]
+fn wall_excess_between_solves_is_the_solves_and_exact_for_linear_fields() {
+    let mut c = annulus(5e-4, ViscousOperator::Central);
+    c.material.viscosity_law = ViscosityLawKind::LinearTemperature;
+    c.material.linear_temperature.a = 2e8;
+    c.solver.quasi_static.wall_layer = WallLayer::Extrapolated;
+    let mut sim = Simulation::new(c).unwrap();
+    for i in 0..sim.state.work.len() {
+        let x = sim.state.work.x[i];
+        sim.state.work.temp[i] = temperature(&sim, (x[0] * x[0] + x[1] * x[1]).sqrt());
+    }
+    {
+        let Simulation { model, case, state, qs, .. } = &mut sim;
+        super::refresh(model, &case.solver.quasi_static, state, qs.as_mut().unwrap()).unwrap();
+    }
+    let (model, st) = (&sim.model, &sim.state);
+    let wall = &sim.qs.as_ref().unwrap().last.wall;
+    let nb = crate::schemes::neighbors::build(model, &st.work, &st.tool, &st.wall, false);
+    let pin = model.pin.unwrap();
+    let centre = pin.motion.centre(st.time);
+    let ring: Vec<usize> = (0..st.work.len()).filter(|&a| wall.in_layer(a)).collect();
+    assert!(ring.len() > 20, "{} particles in the layer", ring.len());
+    let mut worst: f64 = 0.0;
+    for &a in &ring {
+        let got = super::wall_layer::wall_excess(model, &st.work, nb.ww.row(a), a, centre, pin.radius);
+        assert!(wall.dt[a] > 1.0, "particle {a}: the solve's excess {}", wall.dt[a]);
+        worst = worst.max((got / wall.dt[a] - 1.0).abs());
+    }
+    assert!(worst < 1e-9, "between solves against the solve's excess: {worst:e}");
+    // A linear field T = T0 + G . x.
+    let g = [-4.0e4, 1.5e4];
+    let mut work = st.work.clone();
+    for i in 0..work.len() {
+        work.temp[i] = 600.0 + g[0] * work.x[i][0] + g[1] * work.x[i][1];
+    }
+    let mut worst: f64 = 0.0;
+    for &a in &ring {
+        let x = work.x[a];
+        let r = (x[0] * x[0] + x[1] * x[1]).sqrt();
+        let exact = -(r - pin.radius) * (g[0] * x[0] + g[1] * x[1]) / r;
+        let got = super::wall_layer::wall_excess(model, &work, nb.ww.row(a), a, centre, pin.radius);
+        worst = worst.max((got - exact).abs());
+    }
+    assert!(worst < 1e-9, "linear field: largest |Delta T_w - exact| {worst:e} K");
+}

@@ -84,7 +84,7 @@ fn conducting_tool_takes_heat_and_conserves_energy() {
     let th = super::tool_heat::tool_heat(&sim.model, &st.work, &st.tool, &nb).unwrap();
     let zero = vec![0.0; st.work.len()];
     let tool = Some(super::heat::ToolStep { set: &mut st.tool, nb: &nb, c: &th });
-    let hs = super::heat::advance_heat(&sim.model, &mut st.work, &nb.ww, &w.kappa, None, &zero, &[], &Default::default(), tool, 0.05);
+    let hs = super::heat::advance_heat(&sim.model, &mut st.work, &nb.ww, &w.kappa, None, &zero, &[], &Default::default(), None, tool, 0.05);
     let after = crate::ledger::stored_heat(&sim.model, &sim.state);
     let moved = crate::ledger::stored_heat(&sim.model, &sim.state) - {
         let mut s = sim.state.clone();

@@ -29,8 +29,13 @@
 //! law are untouched); as dx -> 0, d_a -> 0 and mu_w,a -> mu_a: the model is consistent.
 //!
 //! Between solves (`heat.rs`) the frozen field's dissipation in the tool pairs falls with the
-//! layer's viscosity, mu_w(T_a^k, T_a^k + Delta T_w) / mu_w with Delta T_w = T_w - T_a of the solve,
-//! where the rest of the particle's heating falls with mu(T_a^k) / mu_a.
+//! layer's viscosity, mu_w(T_a^k, T_a^k + Delta T_w^k) / mu_w, where the rest of the particle's
+//! heating falls with mu(T_a^k) / mu_a. Delta T_w^k is extrapolated again at every heat sub-step
+//! from the temperatures of then (`wall_excess`, the solve's estimator): the layer sits a few K
+//! below T_melt, where mu_w changes by about 10% per K of T_w, and the heat deposited in the
+//! first ring moves T_w by about a kelvin between solves. With Delta T_w held at the solve's
+//! (the scheme before 2026-12-21) the frozen heating fell 20% short within 11 steps on average,
+//! the heating trigger fired for it, and each solve's heating swung by up to 50% from the last.
 //!
 //! With a strain-rate sensitive law the layer's strain rate is taken as the particle's (the
 //! layer's own is larger, so mu_w is then an upper bound). Only the central operator applies the
@@ -38,9 +43,12 @@
 //! loads alike (the other operators' heating 2 mu_a D:D would not see it).
 use serde::{Deserialize, Serialize};
 
+use super::geometry::inv2;
 use crate::material::linear_temperature::LinearTemperature;
 use crate::material::ViscosityLaw;
-use crate::vec2::V2;
+use crate::model::Model;
+use crate::particles::ParticleSet;
+use crate::vec2::{add, norm, scale, sub, V2};
 
 /// Relative tolerance of the adaptive Simpson quadrature of 1/mu over the layer (laws without a
 /// closed form), and its deepest bisection.
@@ -57,6 +65,33 @@ pub const WALL_DT_MAX: f64 = 200.0;
 pub fn wall_temperature(t_a: f64, grad_t: V2, normal: V2, d_a: f64) -> f64 {
     let dt = -d_a * (grad_t[0] * normal[0] + grad_t[1] * normal[1]);
     t_a + dt.clamp(-WALL_DT_MAX, WALL_DT_MAX)
+}
+
+/// Delta T_w = T_w - T_a of workpiece particle a with the temperatures of now: the solve's
+/// estimator (`geometry.rs`: the corrected gradient over the workpiece neighbours `row`,
+/// sum_b (T_b - T_a) B_a^-1 V_b grad W_ab with B_a = -sum_b V_b grad W_ab x_ab^T) at the
+/// distance d_a = |x_a - c| - R from the pin of centre c and radius R, along n_a.
+pub fn wall_excess(model: &Model, work: &ParticleSet, row: &[u32], a: usize, centre: V2, radius: f64) -> f64 {
+    let xa = work.x[a];
+    let ta = work.temp[a];
+    let mut b_w = [[0.0; 2]; 2];
+    let mut s = [0.0; 2];
+    for &b in row {
+        let b = b as usize;
+        let x_ab = model.periodic.min_image(sub(xa, work.x[b]));
+        let vgrad = scale(x_ab, model.kernel.f_over_r(norm(x_ab)) * work.mass[b] / work.rho[b]);
+        for i in 0..2 {
+            for j in 0..2 {
+                b_w[i][j] -= vgrad[i] * x_ab[j];
+            }
+        }
+        s = add(s, scale(vgrad, work.temp[b] - ta));
+    }
+    let iw = inv2(b_w);
+    let grad_t = [iw[0][0] * s[0] + iw[0][1] * s[1], iw[1][0] * s[0] + iw[1][1] * s[1]];
+    let rel = sub(xa, centre);
+    let dist = norm(rel);
+    wall_temperature(ta, grad_t, scale(rel, 1.0 / dist), dist - radius) - ta
 }
 
 /// mu_w: the harmonic mean of mu(T) over a linear profile from `t_a` to `t_w`, exactly
@@ -129,17 +164,25 @@ impl WallHeat {
         self.q.is_empty()
     }
 
+    /// Whether particle a has a part of its heating in the layer.
+    #[inline]
+    pub fn in_layer(&self, a: usize) -> bool {
+        !self.is_empty() && self.q[a] != 0.0
+    }
+
     /// The heating (W/m3) of particle a at temperature `t_a` in a step of the frozen field: the
     /// solve's `q` (of which `self.q[a]` in the tool pairs) with the bulk part falling with
-    /// mu(T_a) / `mu_ref` and the layer's with mu_w(T_a, T_a + Delta T_w) / mu_w, neither rising.
+    /// mu(T_a) / `mu_ref` and the layer's with mu_w(T_a, T_a + `dt_w`) / mu_w, neither rising;
+    /// `dt_w` is the wall's excess of now (`wall_excess`), ignored where a has no layer part.
     #[inline]
-    pub fn heating(&self, law: &ViscosityLaw, a: usize, t_a: f64, eps: f64, x: V2, q: f64, mu_ref: f64) -> f64 {
+    #[allow(clippy::too_many_arguments)]
+    pub fn heating(&self, law: &ViscosityLaw, a: usize, t_a: f64, dt_w: f64, eps: f64, x: V2, q: f64, mu_ref: f64) -> f64 {
         let bulk = law.mu_at(t_a, eps, x) / mu_ref;
-        if self.is_empty() || self.q[a] == 0.0 {
+        if !self.in_layer(a) {
             return q * bulk.min(1.0);
         }
         let qw = self.q[a];
-        let layer = layer_viscosity(law, t_a, t_a + self.dt[a], eps, x) / self.mu[a];
+        let layer = layer_viscosity(law, t_a, t_a + dt_w, eps, x) / self.mu[a];
         (q - qw) * bulk.min(1.0) + qw * layer.min(1.0)
     }
 }
@@ -203,10 +246,10 @@ mod tests {
         let none = WallHeat::default();
         let warmer = t_a + 5.0;
         let ratio = l.mu(warmer, 0.0) / mu_a;
-        assert_eq!(none.heating(&l, 0, warmer, 0.0, [0.0; 2], 1e9, mu_a), 1e9 * ratio);
+        assert_eq!(none.heating(&l, 0, warmer, 20.0, 0.0, [0.0; 2], 1e9, mu_a), 1e9 * ratio);
         let mu_w = layer_viscosity(&l, t_a, t_a + 20.0, 0.0, [0.0; 2]);
         let w = WallHeat { q: vec![6e8], dt: vec![20.0], mu: vec![mu_w] };
-        let got = w.heating(&l, 0, warmer, 0.0, [0.0; 2], 1e9, mu_a);
+        let got = w.heating(&l, 0, warmer, 20.0, 0.0, [0.0; 2], 1e9, mu_a);
         let layer = layer_viscosity(&l, warmer, warmer + 20.0, 0.0, [0.0; 2]) / mu_w;
         assert!((got - (4e8 * ratio + 6e8 * layer)).abs() < 1e-6 * got);
         assert!(layer < 1.0 && layer != ratio, "{layer} {ratio}");
