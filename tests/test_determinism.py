@@ -100,7 +100,10 @@ def test_same_case_twice_is_bitwise_equal_on_a_loaded_machine(cases, tmp_path, s
 
 class _Stopping:
     """A core Simulation whose ``stop_at_call``-th advance takes one step only (a zero wall
-    budget: the run stops inside an event interval) and then sends this process SIGTERM."""
+    budget: the run stops inside an event interval) and then sends this process SIGTERM. The
+    other calls run to their target whatever the wall time (the run's own calls stop after
+    CHUNK_WALL_S), so that the k-th call is the k-th event interval on a loaded machine too: with
+    the wall budget, two of the three stops once fell at the same moment under a load of 5."""
 
     def __init__(self, sim, stop_at_call: int):
         self._sim, self._calls, self._stop = sim, 0, stop_at_call
@@ -114,7 +117,7 @@ class _Stopping:
             reached = self._sim.advance(t_target, 0.0)
             os.kill(os.getpid(), signal.SIGTERM)
             return reached
-        return self._sim.advance(t_target, max_wall_s)
+        return self._sim.advance(t_target, math.inf)
 
 
 class _CoreWith:
