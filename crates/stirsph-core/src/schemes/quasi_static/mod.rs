@@ -508,12 +508,9 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     // step right after a solve too: its heating also falls with mu(T) in the sub-steps where a
     // particle softens (with its loads left at the solve's, V8-qs at dx = 0.8 mm gave heat /
     // (beta work) - 1 = -3.8e-3 instead of -1.8e-3, the same with a solve every step).
-    // The layer's heating may rise above the solve's where its wall cools (`wall_layer.rs`);
-    // the rest never rises, and there the ratio is clipped at 1 against rounding.
     let mut loads = cache.last.loads;
     if cache.last.loads.heat > 0.0 {
-        let r = heat / cache.last.loads.heat;
-        let r = if cache.last.wall.is_empty() { r.min(1.0) } else { r };
+        let r = (heat / cache.last.loads.heat).min(1.0);
         loads.power *= r;
         loads.torque *= r;
         loads.force = scale(loads.force, r);
