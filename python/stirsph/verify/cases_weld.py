@@ -78,19 +78,21 @@ pin's wall layer (`solver.quasi_static.wall_layer = "extrapolated"`, docs/model.
 pairs the harmonic-mean viscosity of a layer from the particle to the extrapolated wall
 temperature.
 
-With it every heat and load criterion holds at 0.5 mm, and T is converged in dx (at most 1.4 K
-between 0.5 and 0.35 mm at the nine points; 1.0 K between 0.7 and 0.5 mm), but the T bound
-(0.5% RMS of the rise) is missed at both spacings, and the 0.35 mm run does not do better than
-0.5 mm on every metric: the differences between the spacings are below what the comparison
-resolves. The reference's own ledger does not close: it generates 935.6 kJ/m to 9 s, stores
-920.5 kJ/m and loses about 9.5 kJ/m through the edges, so 5.6 kJ/m, 2.4 K of the plate-mean
-temperature (0.5% of the rise), are neither stored nor lost. The runs' ledgers close to
-rounding, and their mean excess at the nine points tracks the stored-heat excess over the
-reference, not the heat excess alone. So below about 0.5% this comparison measures the
-reference's energy closure as much as the run; the points ahead of the tool agree within 1 K,
-those behind it, where the reference's advected heat would have gone, are 2-7 K hot.
-The heat to 0.2 s (+8.5%, not bounded) is bound by the solve interval in the start-up: it halves
-with `refresh_heating_change = 0.1` for 1.7 times the solves and the same T at 9 s."""
+With it every heat and load criterion holds at 0.5 mm, and T is converged in dx: the 0.7, 0.5 and
+0.35 mm runs agree within 1.4 K at the nine points (bench/RESULTS.md, issue #18 item 8), and
+the `--fine` run's differences from the default are below what this comparison resolves, so it
+need not do better on every metric. The solve interval's own error is small too: at 0.7 mm to
+2 s the default interval is within 0.8% of a solve at every step in the late heat and torque,
+0.4% in the heat to 1 s and 0.7 K at the probes (bench/RESULTS.md, issue #19, "Fewer solves"). The T bound (0.5% RMS of the
+rise) is missed at both spacings. The reference's own ledger does not close: it generates
+935.6 kJ/m to 9 s, stores 920.5 kJ/m and loses about 9.5 kJ/m through the edges, so 5.6 kJ/m,
+2.4 K of the plate-mean temperature (0.5% of the rise), are neither stored nor lost. The runs'
+ledgers close to rounding, and their mean excess at the nine points tracks the stored-heat excess
+over the reference, not the heat excess alone. So below about 0.5% this comparison measures the
+reference's energy closure as much as the run; the two points far ahead of the tool (x = 40 and
+50 mm) agree within about 1 K, those near it, beside it and behind it, where the heat the tool
+made has been carried, are 2-7 K hot. The heat to 0.2 s (+8%, not bounded) is made while the cold plate is sheared in the first
+milliseconds, for which there is no reference value."""
 
     @property
     def case_file(self) -> Path:
