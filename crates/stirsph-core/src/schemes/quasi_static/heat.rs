@@ -9,9 +9,11 @@
 //! `advection::heating_viscosity`): the velocity field is frozen between solves, so the power the
 //! frozen field dissipates in a particle that softens falls with its viscosity, within the step
 //! too. With the pin's wall layer (`wall_layer.rs`) the part of q_a that a's tool pairs dissipate
-//! falls with the layer's viscosity mu_w(T_a^k, T_a^k + Delta T_w) / mu_w instead. The heating is therefore
-//! self-limiting inside the step (dq/dT < 0), and the step needs no heating limit for
-//! stability: `mod.rs` bounds it by the net temperature rate instead (heating_dT_max). The pair coefficients
+//! follows the layer's viscosity mu_w(T_a^k, T_a^k + Delta T_w^k) / mu_w instead, with Delta T_w^k
+//! extrapolated from the sub-step's temperatures. The heating is self-limiting in T_a (dq/dT_a < 0:
+//! a particle that warms softens, and so does its layer), and the step needs no heating limit
+//! for stability: `mod.rs` bounds it by the net temperature rate instead (heating_dT_max), with
+//! the layer's heating at the step's end (`HeatStep::q_next`). The pair coefficients
 //! kappa_ab = (dT_a/dt) / (T_a - T_b) of the conduction term are computed once per advection step
 //! (the particles do not move during it), so each sub-step is one sparse product over the lists
 //! (n = 3 at dx = 0.5 mm, 6-7 at 0.2 mm) without kernel evaluations; the advection step never
@@ -54,12 +56,16 @@ pub struct ToolStep<'a> {
 
 /// What one call applied: heat generated and lost (W/m, averaged over the step, exactly as
 /// applied) and, per particle, the rate of the last sub-step without the heating (conduction
-/// minus losses, K/s) and the heating it applied (W/m3).
+/// minus losses, K/s) and the heating the next step starts from (W/m3, `q_next`): in the pin's
+/// wall layer the heating at the temperatures the step ends with (its part can rise between
+/// solves as the wall cools, `wall_layer.rs`, and the step limit must see the rise before the
+/// step that takes it), elsewhere the heating of the last sub-step (there it only falls as the
+/// particle softens, so the last sub-step's bounds the next).
 pub struct HeatStep {
     pub heat: f64,
     pub loss: f64,
     pub cond_rate: Vec<f64>,
-    pub q_last: Vec<f64>,
+    pub q_next: Vec<f64>,
 }
 
 /// `q` is the solve's heating per unit volume (W/m3) of every workpiece particle and `mu_ref`
@@ -83,6 +89,19 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
     let (mut loss_e, mut heat_e) = (0.0, 0.0);
     let mut cond_rate = vec![0.0; work.len()];
     let mut q_last = vec![0.0; work.len()];
+    // The heating of particle a at the temperatures of `w`.
+    let heating = |w: &ParticleSet, a: usize| -> f64 {
+        if mu_ref.is_empty() {
+            return q[a];
+        }
+        // The wall's excess from the temperatures of this sub-step (the layer's feedback on its
+        // own heating is stiff: about 20% of it per K of T_w).
+        let dt_w = match pin {
+            Some((c, r)) if wall.in_layer(a) => wall_layer::wall_excess(model, w, ww.row(a), a, c, r),
+            _ => 0.0,
+        };
+        wall.heating(law, a, w.temp[a], dt_w, w.strain_rate[a], w.x[a], q[a], mu_ref[a])
+    };
     for _ in 0..n {
         let w: &ParticleSet = work;
         let tool_rates = tool.as_ref().map(|t| tool_rates(model, w, t.set, t.nb, t.c));
@@ -113,17 +132,7 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
                 if model.h_face > 0.0 {
                     loss += face_loss(model.h_face, ta, model.t0, model.thickness, w.rho[a]);
                 }
-                let qa = if mu_ref.is_empty() {
-                    q[a]
-                } else {
-                    // The wall's excess from the temperatures of this sub-step (the layer's
-                    // feedback on its own heating is stiff: about 20% of it per K of T_w).
-                    let dt_w = match pin {
-                        Some((c, r)) if wall.in_layer(a) => wall_layer::wall_excess(model, w, ww.row(a), a, c, r),
-                        _ => 0.0,
-                    };
-                    wall.heating(law, a, ta, dt_w, w.strain_rate[a], w.x[a], q[a], mu_ref[a])
-                };
+                let qa = heating(w, a);
                 ((cond - loss) / th.specific_heat, qa, loss * w.mass[a])
             })
             .collect();
@@ -143,5 +152,13 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
             }
         }
     }
-    HeatStep { heat: heat_e / dt, loss: loss_e / dt, cond_rate, q_last }
+    // The layer's heating at the temperatures of the step's end: what the next step starts from.
+    if !mu_ref.is_empty() && pin.is_some() && !wall.is_empty() {
+        let w: &ParticleSet = work;
+        let next: Vec<(usize, f64)> = (0..w.len()).into_par_iter().filter(|&a| wall.in_layer(a)).map(|a| (a, heating(w, a))).collect();
+        for (a, qa) in next {
+            q_last[a] = qa;
+        }
+    }
+    HeatStep { heat: heat_e / dt, loss: loss_e / dt, cond_rate, q_next: q_last }
 }

@@ -469,7 +469,7 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     let hs = heat::advance_heat(model, &mut st.work, &nb.ww, &weights.kappa, fixed, &heat_q, &heat_mu, wall, pin, tool, dt);
     let (heat, loss) = (hs.heat, hs.loss);
     cache.last.heat_last_step = heat;
-    cache.last.heat_rate_max = net_rate_max(model, &st.work, &hs.cond_rate, &hs.q_last);
+    cache.last.heat_rate_max = net_rate_max(model, &st.work, &hs.cond_rate, &hs.q_next);
     cache.last.cond_rate = hs.cond_rate;
     cache.last.stats.profile.heat_s += t_h.elapsed().as_secs_f64();
     let t_sh = clock();
@@ -508,9 +508,12 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     // step right after a solve too: its heating also falls with mu(T) in the sub-steps where a
     // particle softens (with its loads left at the solve's, V8-qs at dx = 0.8 mm gave heat /
     // (beta work) - 1 = -3.8e-3 instead of -1.8e-3, the same with a solve every step).
+    // The layer's heating may rise above the solve's where its wall cools (`wall_layer.rs`);
+    // the rest never rises, and there the ratio is clipped at 1 against rounding.
     let mut loads = cache.last.loads;
     if cache.last.loads.heat > 0.0 {
-        let r = (heat / cache.last.loads.heat).min(1.0);
+        let r = heat / cache.last.loads.heat;
+        let r = if cache.last.wall.is_empty() { r.min(1.0) } else { r };
         loads.power *= r;
         loads.torque *= r;
         loads.force = scale(loads.force, r);

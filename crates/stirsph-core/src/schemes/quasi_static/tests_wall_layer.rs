@@ -114,3 +114,54 @@ fn wall_excess_between_solves_is_the_solves_and_exact_for_linear_fields() {
     }
     assert!(worst < 1e-9, "linear field: largest |Delta T_w - exact| {worst:e} K");
 }
+
+/// The heating a heat step reports for the next (`HeatStep::q_next`, the step limit's input) is
+/// what the next step applies: on the steep profile above, after a solve, two heat steps of one
+/// sub-step each with the particles held; at every particle of the first ring the second step's
+/// heating equals the first's `q_next` to rounding, and it differs from the heating the first
+/// step applied (the layer's part follows its wall's excess, re-extrapolated from the
+/// temperatures of then), so the last sub-step's heating would not have told it.
+#[test]
+fn heat_step_reports_the_layers_heating_the_next_step_applies() {
+    let mut c = annulus(5e-4, ViscousOperator::Central);
+    c.material.viscosity_law = ViscosityLawKind::LinearTemperature;
+    c.material.linear_temperature.a = 2e8;
+    c.solver.quasi_static.wall_layer = WallLayer::Extrapolated;
+    let mut sim = Simulation::new(c).unwrap();
+    for i in 0..sim.state.work.len() {
+        let x = sim.state.work.x[i];
+        sim.state.work.temp[i] = temperature(&sim, (x[0] * x[0] + x[1] * x[1]).sqrt());
+    }
+    {
+        let Simulation { model, case, state, qs, .. } = &mut sim;
+        super::refresh(model, &case.solver.quasi_static, state, qs.as_mut().unwrap()).unwrap();
+    }
+    let model = &sim.model;
+    let cache = sim.qs.as_ref().unwrap();
+    let st = &mut sim.state;
+    let th = model.work_thermal;
+    let dt = 0.5 * model.cfl_thermal * model.h * model.h * th.density * th.specific_heat / th.conductivity;
+    assert_eq!(super::heat::substeps(model, dt), 1);
+    let nb = crate::schemes::neighbors::build(model, &st.work, &st.tool, &st.wall, false);
+    let weights = super::pair_weights::pair_weights(model, &st.work, [&st.tool, &st.wall], &nb);
+    let pin = model.pin.map(|p| (p.motion.centre(st.time), p.radius));
+    let wall = &cache.last.wall;
+    let step = |work: &mut crate::particles::ParticleSet| {
+        let hs = super::heat::advance_heat(model, work, &nb.ww, &weights.kappa, None, &cache.last.q, &cache.last.mu_solve, wall, pin, None, dt);
+        // The heating each particle took in the step's one sub-step.
+        let applied: Vec<f64> = (0..work.len()).map(|a| (work.dtemp[a] - hs.cond_rate[a]) * work.rho[a] * th.specific_heat).collect();
+        (hs.q_next, applied)
+    };
+    let (next, first) = step(&mut st.work);
+    let (_, second) = step(&mut st.work);
+    let ring: Vec<usize> = (0..st.work.len()).filter(|&a| wall.in_layer(a)).collect();
+    assert!(ring.len() > 20, "{} particles in the layer", ring.len());
+    let (mut worst, mut moved): (f64, f64) = (0.0, 0.0);
+    for &a in &ring {
+        worst = worst.max((second[a] / next[a] - 1.0).abs());
+        moved = moved.max((next[a] / first[a] - 1.0).abs());
+    }
+    eprintln!("layer heating: next step against q_next {worst:.2e}, q_next against the step's own {moved:.2e}");
+    assert!(worst < 1e-9, "the next step's heating against q_next: {worst:e}");
+    assert!(moved > 1e-4, "the layer's heating did not move between the steps: {moved:e}");
+}

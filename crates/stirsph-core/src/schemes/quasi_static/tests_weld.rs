@@ -19,7 +19,9 @@ fn coarse_qs_weld(end: f64) -> Case {
 /// The heat limit bounds the net temperature change of a step (heating, conduction, losses; the
 /// plastic heating is self-limiting inside the step, `heat.rs`): on a coarse weld, no step
 /// changes a particle's temperature by much more than heating_dT_max (the bound uses the last
-/// step's rates), the limit binds in the start-up and lets go once conduction carries the heat.
+/// step's conduction and the heating the step starts from: 13.2 K at worst; 27 K when the wall
+/// layer's rising heating was taken from the last sub-step instead), the limit binds in the
+/// start-up and lets go once conduction carries the heat.
 #[test]
 fn heat_limit_bounds_the_temperature_change_of_each_step() {
     let c = coarse_qs_weld(0.4);

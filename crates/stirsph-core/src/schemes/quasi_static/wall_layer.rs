@@ -28,19 +28,24 @@
 //! mu_w,a = mu_a exactly (V4, V4b and every verification case with a uniform or T-independent
 //! law are untouched); as dx -> 0, d_a -> 0 and mu_w,a -> mu_a: the model is consistent.
 //!
-//! Between solves (`heat.rs`) the frozen field's dissipation in the tool pairs falls with the
-//! layer's viscosity, mu_w(T_a^k, T_a^k + Delta T_w^k) / mu_w, where the rest of the particle's
-//! heating falls with mu(T_a^k) / mu_a. Delta T_w^k is extrapolated again at every heat sub-step
-//! from the temperatures of then (`wall_excess`, the solve's estimator): the layer sits a few K
-//! below T_melt, where mu_w changes by about 10% per K of T_w, and the heat deposited in the
-//! first ring moves T_w by about a kelvin between solves. With Delta T_w held at the solve's
-//! (the scheme before 2026-12-21) the frozen heating fell short, the heating trigger fired for it
-//! (a solve every 10.4 steps on the paper weld at 0.5 mm, against refresh_every = 20), and each
-//! solve's heating jumped from the last's by up to 60% (bench/RESULTS.md, issue #19, "Fewer
-//! solves"). The layer's part never rises above the solve's, as the rest: letting it follow a
-//! cooling wall up (tried, 2026-12-21) made the solves smoother and fewer, but a particle's T
-//! then changed by up to 27 K in a step on the 1-mm start-up, past the step limit's 10 K, with
-//! any rise allowed (capped at 1.2 and at 1.1 of the solve's: 22 K).
+//! Between solves (`heat.rs`) the frozen field's dissipation in the tool pairs follows the
+//! layer's viscosity, mu_w(T_a^k, T_a^k + Delta T_w^k) / mu_w, up or down, where the rest of the
+//! particle's heating falls with mu(T_a^k) / mu_a and never rises. Delta T_w^k is extrapolated
+//! again at every heat sub-step from the temperatures of then (`wall_excess`, the solve's
+//! estimator): the layer sits a few K below T_melt, where mu_w changes by about 10% per K of T_w,
+//! and the heat deposited in the first ring moves T_w by about a kelvin between solves. Where
+//! conduction flattens the profile the wall cools, the layer stiffens and the frozen field's
+//! dissipation in it rises. With Delta T_w held at the solve's and the layer's heating not
+//! allowed to rise (the scheme before 2026-12-21), the frozen heating fell short, the heating
+//! trigger fired for it (a solve every 10.4 steps on the paper weld at 0.5 mm, against
+//! refresh_every = 20), and each solve's heating jumped from the last's by up to 60%
+//! (bench/RESULTS.md, issue #19, "Fewer solves").
+//!
+//! Since the layer's heating can rise from one step to the next, the step limit (`mod.rs`,
+//! heating_dT_max) is taken from the heating the next step starts from: `heat.rs` evaluates it
+//! at the temperatures each step ends with (`HeatStep::q_next`). From the last sub-step's rates
+//! instead, a particle's T changed by up to 27 K in one step of the 1-mm start-up against the
+//! limit's 10 K (tests_weld.rs, `heat_limit_bounds_the_temperature_change_of_each_step`).
 //!
 //! With a strain-rate sensitive law the layer's strain rate is taken as the particle's (the
 //! layer's own is larger, so mu_w is then an upper bound). Only the central operator applies the
@@ -177,8 +182,12 @@ impl WallHeat {
 
     /// The heating (W/m3) of particle a at temperature `t_a` in a step of the frozen field: the
     /// solve's `q` (of which `self.q[a]` in the tool pairs) with the bulk part falling with
-    /// mu(T_a) / `mu_ref` and the layer's with mu_w(T_a, T_a + `dt_w`) / mu_w, neither rising;
-    /// `dt_w` is the wall's excess of now (`wall_excess`), ignored where a has no layer part.
+    /// mu(T_a) / `mu_ref` (never rising: a particle the field carries out of the shear zone keeps
+    /// its heating, and cooling must not raise it) and the layer's following
+    /// mu_w(T_a, T_a + `dt_w`) / mu_w both ways (its particles stay at the pin; where conduction
+    /// flattens the profile and the wall cools, the layer stiffens and the frozen field's
+    /// dissipation in it rises); `dt_w` is the wall's excess of now (`wall_excess`), ignored
+    /// where a has no layer part.
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn heating(&self, law: &ViscosityLaw, a: usize, t_a: f64, dt_w: f64, eps: f64, x: V2, q: f64, mu_ref: f64) -> f64 {
@@ -188,7 +197,7 @@ impl WallHeat {
         }
         let qw = self.q[a];
         let layer = layer_viscosity(law, t_a, t_a + dt_w, eps, x) / self.mu[a];
-        (q - qw) * bulk.min(1.0) + qw * layer.min(1.0)
+        (q - qw) * bulk.min(1.0) + qw * layer
     }
 }
 
@@ -258,5 +267,11 @@ mod tests {
         let layer = layer_viscosity(&l, warmer, warmer + 20.0, 0.0, [0.0; 2]) / mu_w;
         assert!((got - (4e8 * ratio + 6e8 * layer)).abs() < 1e-6 * got);
         assert!(layer < 1.0 && layer != ratio, "{layer} {ratio}");
+        // A wall 10 K cooler than at the solve: the layer stiffens and its heating rises, while
+        // the bulk part of a cooler particle stays at the solve's.
+        let cooler = w.heating(&l, 0, t_a - 2.0, 10.0, 0.0, [0.0; 2], 1e9, mu_a);
+        let stiffer = layer_viscosity(&l, t_a - 2.0, t_a + 8.0, 0.0, [0.0; 2]) / mu_w;
+        assert!(stiffer > 1.2, "{stiffer}");
+        assert!((cooler - (4e8 + 6e8 * stiffer)).abs() < 1e-6 * cooler, "{cooler}");
     }
 }
