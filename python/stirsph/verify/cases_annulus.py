@@ -151,7 +151,7 @@ class TaylorCouetteQS(TaylorCouette):
     notes = """Settings: V4's case file unchanged (end time 1e-6 s and its output schedule included) with
 `solver.scheme = "quasi-static"` and that scheme's defaults (the central operator: Cleary's pair
 form with the fourth-moment correction, `physics/central_moment.rs`; pressure stabilisation 0.5,
-Morris-extrapolated wall velocity turned with the curved walls, a re-solve every 20 steps); the
+Morris-extrapolated wall velocity turned with the curved walls, a re-solve every 40 steps); the
 file's explicit-scheme keys (gauge equation of state, XSPH, viscous form) do not apply. Without
 inertia the steady state is the one solve at t = 0; each 1e-7 s output interval is one step.
 

@@ -151,12 +151,14 @@ keys and do not apply. The scheme has no inertia, so the ledger's kinetic energy
 second check is the raw heat / (beta x tool work) over [1, 2] s.
 
 Both checks pass at both sizes. The `--fine` run misses the suite's rule that a finer run do
-better (2026-12-21, fifteenth session, since the wall layer's excess is extrapolated again between
-solves, `schemes/quasi_static/wall_layer.rs`): heat / (beta x tool work) - 1 is -1.85e-4 at 1 mm
-and +2.61e-4 at 0.8 mm, with batch standard errors of 1.9e-4 and 3.6e-4: the two differ by less
-than one standard error, at a fortieth of the bound. It was 5.8e-4 and 2.9e-4 with the excess
-held at the solve's. At this level the metric is the pressure forces' work, which changes from
-solve to solve and with the between-solve model. Before the layer the fine run
+better (2026-12-21, sixteenth session, with the wall layer's heating rising between solves and a
+solve every 40 steps, `schemes/quasi_static/wall_layer.rs`): heat / (beta x tool work) - 1 is
++4.68e-4 at 1 mm and +8.06e-4 at 0.8 mm, with batch standard errors of 3.7e-4 and 3.8e-4: the two
+differ by less than one combined standard error, at a twelfth of the bound. In the fifteenth
+session (the layer's heating never rising, a solve every 20 steps) they were -1.85e-4 and
++2.61e-4, and with the excess held at the solve's 5.8e-4 and 2.9e-4. At this level the metric is
+the pressure forces' work, which changes from solve to solve and with the between-solve model.
+Before the layer the fine run
 did better: the ratio fell with dx, at
 about first order (eighth session, 2026-12-14, 2 threads, other runs sharing the cores; `python
 studies/v8qs_wall_layer.py --floor 1e-3`, which runs `stirsph run cases/verify/energy-balance.toml
@@ -258,13 +260,15 @@ fixed pairs built once); the second check that the work the tool supplies to the
 its heat, the held ring included (its particles take their half of the dissipation of their pairs
 with the zone).
 
-Both checks pass at both sizes. The `--fine` run misses the suite's rule that a finer run do
-better (2026-12-21, fifteenth session): heat / (beta x tool work) - 1 is -4.99e-4 at 1 mm and
--5.43e-4 at 0.8 mm, with batch standard errors of 2.6e-4 and 4.4e-4, so the two agree within one
-standard error at a twentieth of the bound. With the wall layer's excess held at the solve's
-between solves it was 3.2e-4 and 1.07e-3. At this level the metric is the work of the pressure
-forces, which changes from solve to solve and with the heating trigger: with
-`refresh_heating_change = 0.1` those two runs gave 4.6e-4 and 2.2e-4."""
+Both checks pass at both sizes, and the `--fine` run meets the suite's rule that a finer run do
+better (2026-12-21, sixteenth session, with the wall layer's heating rising between solves and a
+solve every 40 steps): heat / (beta x tool work) - 1 is -5.98e-4 at 1 mm and -2.78e-4 at 0.8 mm,
+with batch standard errors of 4.9e-4 and 2.4e-4, so the step is within one standard error. In
+the fifteenth session (the layer's heating never rising, every 20 steps) they were -4.99e-4 and
+-5.43e-4 (the rule missed), and with the wall layer's excess held at the solve's between solves
+3.2e-4 and 1.07e-3. At this level the metric is the work of the pressure forces, which changes
+from solve to solve and with the heating trigger: with `refresh_heating_change = 0.1` the
+fifteenth session's two runs gave 4.6e-4 and 2.2e-4."""
 
 
 CASES = [EnergyBalance(), EnergyBalanceQS(), EnergyBalanceCoupled()]

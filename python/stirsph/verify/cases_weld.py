@@ -82,8 +82,9 @@ With it every heat and load criterion holds at 0.5 mm, and T is converged in dx:
 0.35 mm runs agree within 1.4 K at the nine points (bench/RESULTS.md, issue #18 item 8), and
 the `--fine` run's differences from the default are below what this comparison resolves, so it
 need not do better on every metric. The solve interval's own error is small too: at 0.7 mm to
-2 s the default interval is within 0.8% of a solve at every step in the late heat and torque,
-0.4% in the heat to 1 s and 0.7 K at the probes (bench/RESULTS.md, issue #19, "Fewer solves"). The T bound (0.5% RMS of the
+2 s the default interval (40 steps) is within 0.8% of a solve at every step in the late heat and
+torque and 0.23 K at the probes; at 0.5 mm the window heat and torque move by 0.36% and 0.1%
+from 40 to 10 steps (bench/RESULTS.md, issue #19, "Fewer solves, kept"). The T bound (0.5% RMS of the
 rise) is missed at both spacings. The reference's own ledger does not close: it generates
 935.6 kJ/m to 9 s, stores 920.5 kJ/m and loses about 9.5 kJ/m through the edges, so 5.6 kJ/m,
 2.4 K of the plate-mean temperature (0.5% of the rise), are neither stored nor lost. The runs'

@@ -20,10 +20,9 @@ fn temperature(sim: &Simulation, r: f64) -> f64 {
     l.t_melt - (l.t_melt - l.t_ref) * ((r - R1) / L).clamp(0.0, 1.0)
 }
 
-/// (torque error of the solve, heat / (beta power) - 1, exact torque): M = 2 pi W / int_R1^R2 dr /
-/// (mu(r) r^3) for the azimuthal Couette flow with mu(r) (the shear stress M / (2 pi r^2) =
-/// mu r d(u/r)/dr).
-fn couette(dx: f64, wall: WallLayer) -> (f64, f64, f64) {
+/// V4's annulus at `dx` with the paper's law (A = 2e8 Pa s), the steep profile `temperature` and
+/// the wall layer `wall`, after one solve.
+fn solved_on_steep_profile(dx: f64, wall: WallLayer) -> Simulation {
     let mut c = annulus(dx, ViscousOperator::Central);
     c.material.viscosity_law = ViscosityLawKind::LinearTemperature;
     c.material.linear_temperature.a = 2e8;
@@ -37,6 +36,14 @@ fn couette(dx: f64, wall: WallLayer) -> (f64, f64, f64) {
         let Simulation { model, case, state, qs, .. } = &mut sim;
         super::refresh(model, &case.solver.quasi_static, state, qs.as_mut().unwrap()).unwrap();
     }
+    sim
+}
+
+/// (torque error of the solve, heat / (beta power) - 1, exact torque): M = 2 pi W / int_R1^R2 dr /
+/// (mu(r) r^3) for the azimuthal Couette flow with mu(r) (the shear stress M / (2 pi r^2) =
+/// mu r d(u/r)/dr).
+fn couette(dx: f64, wall: WallLayer) -> (f64, f64, f64) {
+    let sim = solved_on_steep_profile(dx, wall);
     let n = 200_000;
     let dr = (R2 - R1) / n as f64;
     let integral: f64 = (0..n).map(|k| R1 + (k as f64 + 0.5) * dr).map(|r| dr / (mu_exact(&sim, r) * r * r * r)).sum();
@@ -71,19 +78,7 @@ fn wall_layer_gives_the_couette_torque_of_a_steep_viscosity_at_the_wall() {
 /// gradient reproduces linear fields, also on the one-sided support next to the pin).
 #[test]
 fn wall_excess_between_solves_is_the_solves_and_exact_for_linear_fields() {
-    let mut c = annulus(5e-4, ViscousOperator::Central);
-    c.material.viscosity_law = ViscosityLawKind::LinearTemperature;
-    c.material.linear_temperature.a = 2e8;
-    c.solver.quasi_static.wall_layer = WallLayer::Extrapolated;
-    let mut sim = Simulation::new(c).unwrap();
-    for i in 0..sim.state.work.len() {
-        let x = sim.state.work.x[i];
-        sim.state.work.temp[i] = temperature(&sim, (x[0] * x[0] + x[1] * x[1]).sqrt());
-    }
-    {
-        let Simulation { model, case, state, qs, .. } = &mut sim;
-        super::refresh(model, &case.solver.quasi_static, state, qs.as_mut().unwrap()).unwrap();
-    }
+    let sim = solved_on_steep_profile(5e-4, WallLayer::Extrapolated);
     let (model, st) = (&sim.model, &sim.state);
     let wall = &sim.qs.as_ref().unwrap().last.wall;
     let nb = crate::schemes::neighbors::build(model, &st.work, &st.tool, &st.wall, false);
@@ -123,19 +118,7 @@ fn wall_excess_between_solves_is_the_solves_and_exact_for_linear_fields() {
 /// temperatures of then), so the last sub-step's heating would not have told it.
 #[test]
 fn heat_step_reports_the_layers_heating_the_next_step_applies() {
-    let mut c = annulus(5e-4, ViscousOperator::Central);
-    c.material.viscosity_law = ViscosityLawKind::LinearTemperature;
-    c.material.linear_temperature.a = 2e8;
-    c.solver.quasi_static.wall_layer = WallLayer::Extrapolated;
-    let mut sim = Simulation::new(c).unwrap();
-    for i in 0..sim.state.work.len() {
-        let x = sim.state.work.x[i];
-        sim.state.work.temp[i] = temperature(&sim, (x[0] * x[0] + x[1] * x[1]).sqrt());
-    }
-    {
-        let Simulation { model, case, state, qs, .. } = &mut sim;
-        super::refresh(model, &case.solver.quasi_static, state, qs.as_mut().unwrap()).unwrap();
-    }
+    let mut sim = solved_on_steep_profile(5e-4, WallLayer::Extrapolated);
     let model = &sim.model;
     let cache = sim.qs.as_ref().unwrap();
     let st = &mut sim.state;
