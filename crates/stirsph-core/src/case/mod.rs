@@ -112,7 +112,6 @@ impl Case {
         require(q.picard_tol > 0.0, "solver.quasi_static.picard_tol", q.picard_tol, "allowed > 0 (unit -)")?;
         require(q.advection_cfl > 0.0 && q.advection_cfl <= 1.0, "solver.quasi_static.advection_cfl", q.advection_cfl, "allowed in (0, 1] (unit -)")?;
         require(q.advection_angle_max > 0.0 && q.advection_angle_max <= 0.5, "solver.quasi_static.advection_angle_max", q.advection_angle_max, "allowed in (0, 0.5] (unit rad)")?;
-        require(q.step_angle_max > 0.0 && q.step_angle_max <= 1.0, "solver.quasi_static.step_angle_max", q.step_angle_max, "allowed in (0, 1] (unit rad)")?;
         require(q.heating_dt_max > 0.0, "solver.quasi_static.heating_dT_max", q.heating_dt_max, "allowed > 0 (unit K)")?;
         require(q.shifting >= 0.0, "solver.quasi_static.shifting", q.shifting, "allowed >= 0 (unit -)")?;
         require(q.linear_tolerance > 0.0 && q.linear_tolerance <= 1e-3, "solver.quasi_static.linear_tolerance", q.linear_tolerance, "allowed in (0, 1e-3] (unit -)")?;

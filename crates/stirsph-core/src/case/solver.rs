@@ -164,10 +164,6 @@ pub struct QuasiStatic {
     pub picard_method: crate::schemes::quasi_static::picard::PicardMethod,
     pub advection_cfl: f64,
     pub advection_angle_max: f64,
-    /// dt <= step_angle_max / |omega| (the path inside a step is integrated in sub-steps of at
-    /// most advection_angle_max). Defaulted for checkpoints written before the key existed.
-    #[serde(default = "default_step_angle_max")]
-    pub step_angle_max: f64,
     #[serde(rename = "heating_dT_max")]
     pub heating_dt_max: f64,
     pub shifting: f64,
@@ -187,11 +183,6 @@ pub struct QuasiStatic {
 
 fn default_linear_tolerance() -> f64 {
     crate::schemes::quasi_static::solver::TOL
-}
-
-/// The step's angle limit of the code before the key existed (the path's, one sub-step a step).
-fn default_step_angle_max() -> f64 {
-    0.05
 }
 
 fn default_true() -> bool {

@@ -221,23 +221,11 @@ pub fn sample_all(model: &Model, snap: &Snapshot, x: &[V2], c0: V2) -> Vec<(V2, 
         .collect()
 }
 
-/// Number of midpoint sub-steps of the path over a step dt: the particles circling the pin turn
-/// by at most `angle_max` per sub-step (1 without a rotating pin; the tolerance keeps one
-/// sub-step where the step is the angle limit itself).
-pub fn path_substeps(omega: f64, dt: f64, angle_max: f64) -> usize {
-    let turns = omega.abs() * dt / angle_max;
-    ((turns * (1.0 - 1e-9)).ceil() as usize).max(1)
-}
-
-/// Moves the particles along the frozen field in `m` midpoint sub-steps of ds = dt / m,
-/// x^(k+1) = x^k + ds v(x^k + ds/2 v(x^k), t0 + (k + 1/2) ds), the field carried with the pin
-/// (`centre(t)`); `first` is the first stage of the first sub-step (`sample_all` at `c0`). With a
-/// flow zone, the particles outside its solved set at the start of the step stay. Returns each
-/// particle's mean velocity over the step (the midpoint velocity where m = 1).
-#[allow(clippy::too_many_arguments)]
-pub fn advect(model: &Model, snap: &Snapshot, set: &mut ParticleSet, t0: f64, dt: f64, m: usize, first: &[(V2, [f64; 2])], centre: impl Fn(f64) -> V2 + Sync) -> Vec<V2> {
-    let c0 = centre(t0);
-    let ds = dt / m as f64;
+/// Moves the particles by the midpoint rule x += dt v(x + dt/2 v1, t + dt/2), with `v1` the first
+/// stage (`sample_all`) and `c_mid` the pin centre at t + dt/2; with a flow zone, the particles
+/// outside its solved set at the start of the step (pin centre `c0`) stay. Returns the midpoint
+/// velocity of every particle.
+pub fn advect(model: &Model, snap: &Snapshot, set: &mut ParticleSet, dt: f64, first: &[(V2, [f64; 2])], c0: V2, c_mid: V2) -> Vec<V2> {
     let res: Vec<(V2, V2)> = set
         .x
         .par_iter()
@@ -248,19 +236,9 @@ pub fn advect(model: &Model, snap: &Snapshot, set: &mut ParticleSet, t0: f64, dt
                     return (x, [0.0; 2]);
                 }
             }
-            let (mut x, mut v1, mut vsum) = (x, v1, [0.0; 2]);
-            let mut v2 = [0.0; 2];
-            for k in 0..m {
-                let tk = t0 + k as f64 * ds;
-                if k > 0 {
-                    v1 = snap.sample(model, sub(x, centre(tk))).0;
-                }
-                let xm = add(x, scale(v1, 0.5 * ds));
-                v2 = snap.sample(model, sub(xm, centre(tk + 0.5 * ds))).0;
-                x = model.periodic.wrap(add(x, scale(v2, ds)));
-                vsum = add(vsum, v2);
-            }
-            (x, if m == 1 { v2 } else { scale(vsum, 1.0 / m as f64) })
+            let xm = add(x, scale(v1, 0.5 * dt));
+            let (v2, _) = snap.sample(model, sub(xm, c_mid));
+            (model.periodic.wrap(add(x, scale(v2, dt))), v2)
         })
         .collect();
     let mut vs = Vec::with_capacity(res.len());

@@ -50,8 +50,6 @@ mod tests;
 mod tests_weld;
 #[cfg(test)]
 mod tests_wall_layer;
-#[cfg(test)]
-mod tests_path;
 
 use serde::{Deserialize, Serialize};
 
@@ -355,8 +353,8 @@ pub(crate) fn place_boundaries(model: &Model, st: &mut State, t: f64) {
 }
 
 /// The time step and the index into `timestep::LIMITS` of the limit that binds: advection
-/// (advection_cfl h / |v|max of the last solve, and step_angle_max / |omega| with a rotating
-/// pin; the path inside the step is sub-stepped at advection_angle_max, `advection::advect`) or heat (heating_dT_max / max |dT/dt|, the net rate of heating, conduction and losses:
+/// (advection_cfl h / |v|max of the last solve, and advection_angle_max / |omega| with a rotating
+/// pin) or heat (heating_dT_max / max |dT/dt|, the net rate of heating, conduction and losses:
 /// no particle's temperature, hence viscosity, changes by more than heating_dT_max over a step;
 /// the heating alone is self-limiting within the step, `heat.rs`).
 pub fn time_step(model: &Model, q: &QuasiStatic, cache: &QsCache) -> (f64, usize) {
@@ -364,7 +362,7 @@ pub fn time_step(model: &Model, q: &QuasiStatic, cache: &QsCache) -> (f64, usize
     let mut adv = if vmax > 0.0 { q.advection_cfl * model.h / vmax } else { f64::INFINITY };
     if let Some(pin) = model.pin {
         if pin.motion.omega != 0.0 {
-            adv = adv.min(q.step_angle_max / pin.motion.omega.abs());
+            adv = adv.min(q.advection_angle_max / pin.motion.omega.abs());
         }
     }
     let heat = if cache.last.heat_rate_max > 0.0 { q.heating_dt_max / cache.last.heat_rate_max } else { f64::INFINITY };
@@ -479,12 +477,11 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     cache.last.stats.profile.shifting_s += t_sh.elapsed().as_secs_f64();
     // Advection, shifting.
     let t_a = clock();
-    let m = advection::path_substeps(model.pin.map(|p| p.motion.omega).unwrap_or(0.0), dt, q.advection_angle_max);
-    let at = |t: f64| centre(model, t);
-    let v = advection::advect(model, &snap, &mut st.work, t0, dt, m, &first, at);
+    let c_mid = centre(model, t0 + 0.5 * dt);
+    let v = advection::advect(model, &snap, &mut st.work, dt, &first, c0, c_mid);
     st.work.v = v;
     if !st.tracer.is_empty() {
-        let v = advection::advect(model, &snap, &mut st.tracer, t0, dt, m, &first_tracer, at);
+        let v = advection::advect(model, &snap, &mut st.tracer, dt, &first_tracer, c0, c_mid);
         st.tracer.v = v;
     }
     cache.last.stats.profile.advection_s += t_a.elapsed().as_secs_f64();
