@@ -88,7 +88,9 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
         .collect();
     let (mut loss_e, mut heat_e) = (0.0, 0.0);
     let mut cond_rate = vec![0.0; work.len()];
-    let mut q_last = vec![0.0; work.len()];
+    // The heating each sub-step applied; after the loop the layer's is replaced by that of the
+    // step's end (`HeatStep::q_next`).
+    let mut q_next = vec![0.0; work.len()];
     // The heating of particle a at the temperatures of `w`.
     let heating = |w: &ParticleSet, a: usize| -> f64 {
         if mu_ref.is_empty() {
@@ -142,7 +144,7 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
             work.temp[a] += ds * dtemp;
             work.dtemp[a] = dtemp;
             cond_rate[a] = rate;
-            q_last[a] = qa;
+            q_next[a] = qa;
             loss_e += ds * l;
         }
         if let (Some(t), Some(r)) = (tool.as_mut(), tool_rates) {
@@ -157,8 +159,8 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
         let w: &ParticleSet = work;
         let next: Vec<(usize, f64)> = (0..w.len()).into_par_iter().filter(|&a| wall.in_layer(a)).map(|a| (a, heating(w, a))).collect();
         for (a, qa) in next {
-            q_last[a] = qa;
+            q_next[a] = qa;
         }
     }
-    HeatStep { heat: heat_e / dt, loss: loss_e / dt, cond_rate, q_next: q_last }
+    HeatStep { heat: heat_e / dt, loss: loss_e / dt, cond_rate, q_next }
 }
