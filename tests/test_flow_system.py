@@ -88,3 +88,19 @@ def test_a_given_viscosity_enters_the_system():
         _core.flow_system_of_case(cj, mu[:-1].tolist())
     with pytest.raises(ValueError, match="allowed"):
         base.solve("cholesky")
+
+
+def test_the_iteration_cost_times_the_solvers_own_factor():
+    """`iteration_cost` (`bench/iteration_cost.py`) factorises the system as the solver does and
+    times its parts: the factor holds at least the diagonal of the n unknowns and at most the
+    dense lower triangle, A's blocks hold its scalar nonzeros (at most 9 a block, at least one a
+    particle), and every time is a positive median."""
+    case = load_case(WELD, SETS)
+    fs = _core.flow_system_of_case(core_json(case))
+    a = fs.arrays()
+    n = fs.n
+    c = fs.iteration_cost(3)
+    assert n <= c["nnz_l"] <= n * (n + 1) // 2
+    assert n // 3 <= c["blocks"] and len(a["data"]) <= 9 * c["blocks"]
+    for k in ("precond_s", "matvec_s", "stream_s"):
+        assert 0.0 < c[k] < 10.0, (k, c[k])

@@ -327,6 +327,23 @@ impl FlowSystem {
         Ok(d)
     }
 
+    /// The parts of one BiCGSTAB iteration timed apart (`system_export::iteration_cost`): a dict
+    /// of `nnz_l`, `blocks`, and the medians over `reps` calls (s) of `precond_s` (one LDL^T
+    /// application), `matvec_s` (one product with A) and `stream_s` (one streaming pass over the
+    /// factor's values).
+    #[pyo3(signature = (reps = 50))]
+    fn iteration_cost<'py>(&self, py: Python<'py>, reps: usize) -> PyResult<Bound<'py, PyDict>> {
+        let sys = &self.sys;
+        let c = py.detach(|| system_export::iteration_cost(sys, reps)).map_err(PyRuntimeError::new_err)?;
+        let d = PyDict::new(py);
+        d.set_item("nnz_l", c.nnz_l)?;
+        d.set_item("blocks", c.blocks)?;
+        d.set_item("precond_s", c.precond_s)?;
+        d.set_item("matvec_s", c.matvec_s)?;
+        d.set_item("stream_s", c.stream_s)?;
+        Ok(d)
+    }
+
     /// Solves the system once with the production solver, fresh (no kept factorisation, from
     /// x = 0), by `method` ("ldlt-bicgstab" or "lu"): a dict of the wall time (s), the true
     /// relative residual, the solution and the solver's counters.

@@ -10,6 +10,9 @@
 //!   whose direct factorisation would not fit in memory. A viscosity may be given instead (one per
 //!   workpiece particle, in the order of the case's lattice): a benchmark carries a run's
 //!   viscosity field to a finer lattice with it.
+//! * `iteration_cost`: the parts of one BiCGSTAB iteration of the production solve timed apart
+//!   (the LDL^T application, the product with A, and a plain pass over the factor as the memory
+//!   floor of a sweep), for `bench/iteration_cost.py`.
 use super::assembly::{assemble, System};
 use super::geometry::{build_ops, Boundaries};
 use super::place_boundaries;
@@ -57,6 +60,70 @@ pub fn system_of_case(case: &Case, mu: Option<&[f64]>) -> Result<(System, State)
     let sys = system_of_state(&model, &case.solver.quasi_static, &st, &mu);
     st.work.mu = mu;
     Ok((sys, st))
+}
+
+/// What one BiCGSTAB iteration of the production solve reads, timed apart (`bench/iteration_cost.py`):
+/// an application of the LDL^T preconditioner (two triangular sweeps over the factor, `linear_ops.rs`),
+/// a product with A, and, as the memory floor of a sweep, one streaming pass over the factor's
+/// values (a sum with eight accumulators). Medians over `reps` calls, in seconds; `nnz_l` values
+/// in the factor, `blocks` 3 x 3 blocks in A.
+#[derive(Clone, Debug)]
+pub struct IterationCost {
+    pub nnz_l: usize,
+    pub blocks: usize,
+    pub precond_s: f64,
+    pub matvec_s: f64,
+    pub stream_s: f64,
+}
+
+/// Times the parts of an iteration on `sys` (a fresh LDL^T of its S, as the solver builds it).
+pub fn iteration_cost(sys: &System, reps: usize) -> Result<IterationCost, String> {
+    use super::linear_ops::{build_s, transpose_positions, BlockOp, LdltFactor};
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::matrix_free::LinOp;
+    let tpos = transpose_positions(sys).ok_or("the block pattern is not symmetric")?;
+    let r: Vec<f64> = (0..sys.n).map(|i| sys.scale[i / 3]).collect();
+    let mut f = LdltFactor::analyse(sys.ptr.clone(), sys.cols.clone(), build_s(sys, &tpos, None), r)?;
+    f.factorise()?;
+    let n = sys.n;
+    let par = faer::get_global_parallelism();
+    let p = f.precond();
+    let mut mem = MemBuffer::new(p.apply_scratch(1, par));
+    let x = faer::Mat::from_fn(n, 1, |i, _| 1.0 + ((i * 7919) % 1000) as f64 * 1e-3);
+    let mut out = faer::Mat::zeros(n, 1);
+    let xs: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
+    let mut y = vec![0.0; n];
+    let op = BlockOp::new(sys);
+    let median = |mut t: Vec<f64>| {
+        t.sort_by(f64::total_cmp);
+        t[t.len() / 2]
+    };
+    let time = |g: &mut dyn FnMut()| {
+        let t = std::time::Instant::now();
+        g();
+        t.elapsed().as_secs_f64()
+    };
+    let reps = reps.max(1);
+    let precond_s = median((0..reps).map(|_| time(&mut || p.apply(out.as_mut(), x.as_ref(), par, MemStack::new(&mut mem)))).collect());
+    let matvec_s = median((0..reps).map(|_| time(&mut || op.mul(&xs, &mut y))).collect());
+    let mut acc = 0.0;
+    let stream_s = median(
+        (0..reps)
+            .map(|_| {
+                time(&mut || {
+                    let mut a8 = [0.0f64; 8];
+                    for c in f.values.chunks_exact(8) {
+                        for k in 0..8 {
+                            a8[k] += c[k];
+                        }
+                    }
+                    acc += a8.iter().sum::<f64>();
+                })
+            })
+            .collect(),
+    );
+    std::hint::black_box(acc);
+    Ok(IterationCost { nnz_l: f.values.len(), blocks: sys.blocks.len(), precond_s, matvec_s, stream_s })
 }
 
 /// The system as a scalar CSR matrix (row pointers, column indices, values), unknown 3a + i
