@@ -20,11 +20,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
-import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
@@ -82,11 +80,7 @@ def main() -> int:
                   f"stream {1e3 * med['stream_s']:.2f} ms ({rec['stream_gb_s']:.1f} GB/s); iteration "
                   f"{1e3 * rec['iteration_parts_s']:.1f} ms against a floor of {1e3 * rec['iteration_floor_s']:.1f} ms", flush=True)
     if args.json:
-        meta = {"machine": platform.node(), "cpu": platform.processor(), "cores": os.cpu_count(),
-                "command": " ".join(sys.argv), "date": time.strftime("%Y-%m-%d %H:%M")}
-        with open(args.json + ".tmp", "w") as f:
-            json.dump({"meta": meta, "records": records}, f, indent=1)
-        os.replace(args.json + ".tmp", args.json)
+        scaling.write_json(args.json, records)
     return 0
 
 

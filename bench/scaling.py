@@ -246,13 +246,17 @@ def main() -> int:
                       f"{r['solve_bytes_per_unknown'] / 1e3:6.2f} KB/unk (matrix {r['matrix_bytes_per_unknown'] / 1e3:.2f})",
                       flush=True)
     if args.json:
-        meta = {"machine": platform.node(), "cpu": platform.processor(), "cores": os.cpu_count(),
-                "threads": os.environ.get("RAYON_NUM_THREADS", "all"), "command": " ".join(sys.argv),
-                "date": time.strftime("%Y-%m-%d %H:%M")}
-        with open(args.json + ".tmp", "w") as f:
-            json.dump({"meta": meta, "records": records}, f, indent=1)
-        os.replace(args.json + ".tmp", args.json)
+        write_json(args.json, records, threads=os.environ.get("RAYON_NUM_THREADS", "all"))
     return 0
+
+
+def write_json(path: str, records: list, **meta) -> None:
+    """Writes the records with the machine, the command and the date to `path`, atomically."""
+    meta = {"machine": platform.node(), "cpu": platform.processor(), "cores": os.cpu_count(), **meta,
+            "command": " ".join(sys.argv), "date": time.strftime("%Y-%m-%d %H:%M")}
+    with open(path + ".tmp", "w") as f:
+        json.dump({"meta": meta, "records": records}, f, indent=1)
+    os.replace(path + ".tmp", path)
 
 
 if __name__ == "__main__":
