@@ -104,3 +104,18 @@ def test_the_iteration_cost_times_the_solvers_own_factor():
     assert n // 3 <= c["blocks"] and len(a["data"]) <= 9 * c["blocks"]
     for k in ("precond_s", "matvec_s", "stream_s"):
         assert 0.0 < c[k] < 10.0, (k, c[k])
+    # The share of the factor the sweeps take alone, outside the subtrees swept at once.
+    assert 0.0 < c["top_fraction"] <= 1.0
+
+
+def test_the_step_cost_times_the_parts_of_a_step():
+    """`Simulation.step_cost` (`bench/step_cost.py`) builds the step's lists as a step does: every
+    workpiece particle lists its neighbours (at least a few, within the support and the skin),
+    the pairs inside the support are among them, and every time is a positive median."""
+    case = load_case(WELD, SETS)
+    sim = _core.Simulation(core_json(case))
+    c = sim.step_cost(3)
+    assert c["particles"] > 0
+    assert 8 * c["particles"] <= c["support_pairs"] <= c["pairs"]
+    for k in ("lists_s", "pair_weights_s", "heat_substep_s", "gather_s"):
+        assert 0.0 < c[k] < 10.0, (k, c[k])

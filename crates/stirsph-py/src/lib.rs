@@ -13,7 +13,7 @@ use stirsph_core::schemes::timestep::LIMITS;
 use stirsph_core::checkpoint;
 use stirsph_core::schemes::quasi_static::assembly::System;
 use stirsph_core::schemes::quasi_static::solver::LinearSolver;
-use stirsph_core::schemes::quasi_static::system_export;
+use stirsph_core::schemes::quasi_static::{step_cost, system_export};
 use stirsph_core::sim::{RunError, Simulation as CoreSim};
 
 pyo3::create_exception!(_core, UnstableError, PyRuntimeError, "The run became unstable; the message is the diagnosis.");
@@ -275,6 +275,25 @@ impl Simulation {
         Ok(FlowSystem { sys, x: s.state.work.x.clone(), mu: s.state.work.mu.clone(), tolerance: s.case.solver.quasi_static.linear_tolerance })
     }
 
+    /// The parts of a quasi-static step outside the solves, timed apart on the current state
+    /// (`schemes/quasi_static/step_cost.rs`, for `bench/step_cost.py`): a dict of `particles`,
+    /// `pairs`, `support_pairs` and the medians over `reps` calls (s) of `lists_s`,
+    /// `pair_weights_s`, `heat_substep_s` and `gather_s`.
+    #[pyo3(signature = (reps = 30))]
+    fn step_cost<'py>(&self, py: Python<'py>, reps: usize) -> PyResult<Bound<'py, PyDict>> {
+        let s = &self.inner;
+        let c = py.detach(|| step_cost::step_cost(&s.model, &s.state, reps));
+        let d = PyDict::new(py);
+        d.set_item("particles", c.particles)?;
+        d.set_item("pairs", c.pairs)?;
+        d.set_item("support_pairs", c.support_pairs)?;
+        d.set_item("lists_s", c.lists_s)?;
+        d.set_item("pair_weights_s", c.pair_weights_s)?;
+        d.set_item("heat_substep_s", c.heat_substep_s)?;
+        d.set_item("gather_s", c.gather_s)?;
+        Ok(d)
+    }
+
     /// The checkpoint file's bytes (`checkpoint.rs`), holding `driver` (the driver's record,
     /// handed back by `restore`).
     #[pyo3(signature = (driver = ""))]
@@ -330,7 +349,7 @@ impl FlowSystem {
     /// The parts of one BiCGSTAB iteration timed apart (`system_export::iteration_cost`): a dict
     /// of `nnz_l`, `blocks`, and the medians over `reps` calls (s) of `precond_s` (one LDL^T
     /// application), `matvec_s` (one product with A) and `stream_s` (one streaming pass over the
-    /// factor's values).
+    /// factor's values), and `top_fraction` (the factor's share that the sweeps take alone).
     #[pyo3(signature = (reps = 50))]
     fn iteration_cost<'py>(&self, py: Python<'py>, reps: usize) -> PyResult<Bound<'py, PyDict>> {
         let sys = &self.sys;
@@ -341,6 +360,7 @@ impl FlowSystem {
         d.set_item("precond_s", c.precond_s)?;
         d.set_item("matvec_s", c.matvec_s)?;
         d.set_item("stream_s", c.stream_s)?;
+        d.set_item("top_fraction", c.top_fraction)?;
         Ok(d)
     }
 

@@ -7,10 +7,10 @@
 //!   that puts a particle set in cell order; [`permute`] applies it to any field.
 //! * [`build_neighbor_list`] gathers, for every *destination* point, the source indices within
 //!   the radius into a [`NeighborList`] (CSR, rows ascending). It runs in parallel over
-//!   destinations with rayon in two passes and without locks or per-row allocations: a count
-//!   pass fills the row lengths, a prefix sum gives the offsets, then every row fills and sorts
-//!   its own slice of one preallocated index array (through a scratch buffer per task of 512
-//!   rows, so that the unpredictable accept test is arithmetic, not a branch). The 3 cells of a
+//!   blocks of 512 destinations with rayon, in one pass and without locks: every block scans
+//!   each row's candidates once into its own index array (a candidate is written at the row's
+//!   end and kept by advancing the end, so that the unpredictable accept test is arithmetic, not
+//!   a branch), sorts the row in place, and the blocks are joined in order. The 3 cells of a
 //!   cell row are contiguous in cell order, so each destination scans 3 runs of candidates (up
 //!   to 6 when x wraps). Reordering particles with the grid's permutation first makes candidate
 //!   reads nearly sequential: 100k points with ~20 neighbours take ~20 ms on 2 cores sorted
@@ -42,7 +42,7 @@ use rayon::prelude::*;
 /// Destinations per parallel task in [`build_neighbor_list`].
 const ROWS_PER_TASK: usize = 512;
 
-/// Cell-grid search, parallel over destinations with rayon (count pass + fill pass, no locks).
+/// Cell-grid search, parallel over blocks of destinations with rayon (one pass, no locks).
 /// `grid` was built over `src` with the same `per`, and `radius <= grid.cell_size()`.
 /// `same_set`: dest and src are the same array, and j == i is left out.
 /// Row i lists, ascending, every j with |min_image(x_i - x_j)| < radius (strict).
@@ -90,56 +90,42 @@ pub fn build_neighbor_list(
         r2,
         same_set,
     };
-    // Count pass.
-    let counts: Vec<u32> = dest
-        .par_iter()
-        .enumerate()
-        .with_min_len(ROWS_PER_TASK)
-        .map(|(i, &p)| {
-            let mut c = 0u32;
-            search.scan(i, p, |_, accepted| c += accepted as u32);
-            c
+    // One pass: every block of rows scans its candidates once into its own index array (each
+    // candidate is written at the row's end and kept by advancing the end when accepted, so
+    // that the unpredictable accept test is arithmetic, not a branch), sorts each row in place
+    // and keeps the row lengths; the blocks are then joined in order.
+    let starts: Vec<usize> = (0..dest.len()).step_by(ROWS_PER_TASK).collect();
+    let blocks: Vec<(Vec<u32>, Vec<u32>)> = starts
+        .into_par_iter()
+        .map(|start| {
+            let end = (start + ROWS_PER_TASK).min(dest.len());
+            let mut counts = Vec::with_capacity(end - start);
+            let mut idx: Vec<u32> = Vec::new();
+            for (i, &p) in dest.iter().enumerate().take(end).skip(start) {
+                let base = idx.len();
+                idx.resize(base + search.candidates(p), 0);
+                let mut k = base;
+                search.scan(i, p, |j, accepted| {
+                    idx[k] = j;
+                    k += accepted as usize;
+                });
+                idx.truncate(k);
+                idx[base..].sort_unstable();
+                counts.push((k - base) as u32);
+            }
+            (counts, idx)
         })
         .collect();
+    let counts: Vec<u32> = blocks.iter().flat_map(|(c, _)| c.iter().copied()).collect();
     let offsets = NeighborList::offsets_from_counts(&counts);
-
-    // Fill pass: split the index array into one slice per block of rows, then per row.
-    let mut indices = vec![0u32; *offsets.last().unwrap() as usize];
-    let mut blocks: Vec<(usize, &mut [u32])> = Vec::with_capacity(dest.len() / ROWS_PER_TASK + 1);
-    let mut rest = indices.as_mut_slice();
-    for start in (0..dest.len()).step_by(ROWS_PER_TASK) {
-        let end = (start + ROWS_PER_TASK).min(dest.len());
-        let (block, tail) =
-            std::mem::take(&mut rest).split_at_mut((offsets[end] - offsets[start]) as usize);
-        blocks.push((start, block));
-        rest = tail;
+    let mut indices = Vec::with_capacity(*offsets.last().unwrap() as usize);
+    for (_, idx) in &blocks {
+        indices.extend_from_slice(idx);
     }
-    blocks.into_par_iter().for_each(|(start, block)| {
-        let base = offsets[start] as usize;
-        let end = (start + ROWS_PER_TASK).min(dest.len());
-        // Every candidate is written to `buf[k]` and kept by advancing k when accepted (no
-        // branch); `buf` holds a row's candidates and is reused across the block's rows.
-        let mut buf: Vec<u32> = Vec::new();
-        for i in start..end {
-            let p = dest[i];
-            let m = search.candidates(p);
-            if buf.len() < m {
-                buf.resize(m, 0);
-            }
-            let mut k = 0;
-            search.scan(i, p, |j, accepted| {
-                buf[k] = j;
-                k += accepted as usize;
-            });
-            let row = &mut block[offsets[i] as usize - base..offsets[i + 1] as usize - base];
-            row.copy_from_slice(&buf[..k]);
-            row.sort_unstable();
-        }
-    });
     NeighborList { offsets, indices }
 }
 
-/// What both passes of [`build_neighbor_list`] share.
+/// The search of [`build_neighbor_list`].
 struct Search<'a> {
     grid: &'a CellGrid,
     src: &'a [[f64; 2]],

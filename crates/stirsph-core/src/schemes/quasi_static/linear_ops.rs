@@ -12,14 +12,16 @@ use faer::dyn_stack::{self, MemBuffer, MemStack};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
 use faer::linalg::solvers::Solve;
 use faer::matrix_free::{LinOp, Precond};
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::supernodal::SupernodalLdltRef;
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering};
 use faer::sparse::linalg::solvers::{Lu, SymbolicLu};
 use faer::sparse::{SparseColMat, SymbolicSparseColMat};
-use faer::{Conj, MatMut, MatRef, Par, Side};
+use faer::{Conj, Mat, MatMut, MatRef, Par, Side};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::assembly::{Block, System};
+use super::ldlt_sweeps::{self, SweepPlan};
 
 /// Pair entries of S below DROP_TOL sqrt(|s_ii s_jj|) are left out of the factorised matrix.
 pub const DROP_TOL: f64 = 1e-2;
@@ -135,6 +137,9 @@ pub(super) struct LdltFactor {
     pub(super) s: SparseColMat<usize, f64>,
     pub(super) symbolic: SymbolicCholesky<usize>,
     pub(super) values: Vec<f64>,
+    /// The sweeps' schedule over the elimination tree (`ldlt_sweeps.rs`; None: faer's serial
+    /// sweeps, for a simplicial factor).
+    pub(super) plan: Option<SweepPlan>,
     /// r per unknown.
     pub(super) r: Vec<f64>,
 }
@@ -145,7 +150,11 @@ impl LdltFactor {
     pub(super) fn analyse(ptr: Vec<usize>, cols: Vec<u32>, s: SparseColMat<usize, f64>, r: Vec<f64>) -> Result<LdltFactor, String> {
         let symbolic = factorize_symbolic_cholesky(s.symbolic(), Side::Upper, SymmetricOrdering::Amd, CholeskySymbolicParams::default()).map_err(|e| format!("symbolic Cholesky: {e:?}"))?;
         let len = symbolic.len_val();
-        Ok(LdltFactor { ptr, cols, s, symbolic, values: vec![0.0; len], r })
+        let plan = match symbolic.raw() {
+            SymbolicCholeskyRaw::Supernodal(sn) => SweepPlan::new(sn),
+            SymbolicCholeskyRaw::Simplicial(_) => None,
+        };
+        Ok(LdltFactor { ptr, cols, s, symbolic, values: vec![0.0; len], plan, r })
     }
 
     /// The numeric LDL^T of the current S: no pivoting, fixed pivot signs (+1 velocity, -1
@@ -163,7 +172,7 @@ impl LdltFactor {
     }
 
     pub(super) fn precond(&self) -> LdltPrecond<'_> {
-        LdltPrecond { f: LdltRef::new(&self.symbolic, &self.values), r: &self.r }
+        LdltPrecond { f: LdltRef::new(&self.symbolic, &self.values), plan: self.plan.as_ref(), values: &self.values, r: &self.r }
     }
 
     /// What a checkpoint stores of it.
@@ -221,6 +230,8 @@ pub(super) fn lu_of(a: &SparseColMat<usize, f64>) -> Result<Lu<usize, f64>, Stri
 #[derive(Debug)]
 pub(super) struct LdltPrecond<'a> {
     f: LdltRef<'a, usize, f64>,
+    plan: Option<&'a SweepPlan>,
+    values: &'a [f64],
     r: &'a [f64],
 }
 
@@ -231,7 +242,20 @@ impl LdltPrecond<'_> {
                 x[(i, j)] *= self.r[i];
             }
         }
-        self.f.solve_in_place_with_conj(Conj::No, x.as_mut(), par, stack);
+        let sym = self.f.symbolic();
+        match (self.plan, sym.raw(), sym.perm()) {
+            // One column (BiCGSTAB's): the sweeps over the elimination tree's subtrees at once,
+            // the same bits as faer's serial sweeps (`ldlt_sweeps.rs`).
+            (Some(plan), SymbolicCholeskyRaw::Supernodal(sn), Some(perm)) if x.ncols() == 1 => {
+                let (fwd, inv) = perm.arrays();
+                let mut y = Mat::<f64>::from_fn(x.nrows(), 1, |i, _| x[(fwd[i], 0)]);
+                ldlt_sweeps::solve_in_place(plan, SupernodalLdltRef::new(sn, self.values), &mut y, par);
+                for i in 0..x.nrows() {
+                    x[(i, 0)] = y[(inv[i], 0)];
+                }
+            }
+            _ => self.f.solve_in_place_with_conj(Conj::No, x.as_mut(), par, stack),
+        }
         for j in 0..x.ncols() {
             for i in 0..x.nrows() {
                 x[(i, j)] /= self.r[i];

@@ -33,6 +33,9 @@ fn rows_mut<'a>(mut v: &'a mut [f64], offsets: &[u32]) -> Vec<&'a mut [f64]> {
     out
 }
 
+/// Pairs a row is evaluated in at a time (`pair_weights`): stack buffers of this length.
+const CHUNK: usize = 64;
+
 pub fn pair_weights(model: &Model, work: &ParticleSet, others: [&ParticleSet; 2], nb: &SetNeighbors) -> PairWeights {
     let k = model.kernel;
     let per = model.periodic;
@@ -44,6 +47,8 @@ pub fn pair_weights(model: &Model, work: &ParticleSet, others: [&ParticleSet; 2]
     let mut fv = vec![0.0; nnz];
     let mut kappa = vec![0.0; if cond > 0.0 { nnz } else { 0 }];
     let mut grad_c = vec![[0.0; 2]; work.len()];
+    // V_b = m_b / rho_b, the same quotient the pair term would form.
+    let vol: Vec<f64> = work.mass.par_iter().zip(&work.rho).map(|(m, r)| m / r).collect();
     let kappa_rows: Vec<Option<&mut [f64]>> = if cond > 0.0 { rows_mut(&mut kappa, &ww.offsets).into_iter().map(Some).collect() } else { (0..work.len()).map(|_| None).collect() };
     rows_mut(&mut fv, &ww.offsets)
         .into_par_iter()
@@ -52,17 +57,33 @@ pub fn pair_weights(model: &Model, work: &ParticleSet, others: [&ParticleSet; 2]
         .enumerate()
         .for_each(|(a, ((fv_row, mut kappa_row), gc))| {
             let xa = work.x[a];
+            let rho_a = work.rho[a];
             let mut g = [0.0; 2];
-            for (i, &b) in ww.row(a).iter().enumerate() {
-                let b = b as usize;
-                let x_ab = per.min_image(sub(xa, work.x[b]));
-                let r2 = dot(x_ab, x_ab);
-                let fr = k.f_over_r(r2.sqrt());
-                let vol_b = work.mass[b] / work.rho[b];
-                fv_row[i] = fr * vol_b;
-                g = add(g, scale(x_ab, fr * vol_b));
+            // A row in chunks, each in stages over the chunk's pairs (separations, kernel
+            // gradients, then the weights): the pairs' long chains of dependent operations
+            // (square root, exponential, two divisions) then overlap instead of following one
+            // another. Every pair's arithmetic is that of the pair term, in the same order.
+            let row = ww.row(a);
+            let (mut xs, mut fr) = ([[0.0; 2]; CHUNK], [0.0; CHUNK]);
+            for (c, bs) in row.chunks(CHUNK).enumerate() {
+                let m = bs.len();
+                for (x_ab, &b) in xs.iter_mut().zip(bs) {
+                    *x_ab = per.min_image(sub(xa, work.x[b as usize]));
+                }
+                for (f, x_ab) in fr[..m].iter_mut().zip(&xs[..m]) {
+                    *f = k.f_over_r(dot(*x_ab, *x_ab).sqrt());
+                }
+                let o = c * CHUNK;
+                for i in 0..m {
+                    let (x_ab, f, vol_b) = (xs[i], fr[i], vol[bs[i] as usize]);
+                    fv_row[o + i] = f * vol_b;
+                    g = add(g, scale(x_ab, f * vol_b));
+                }
                 if let Some(kr) = kappa_row.as_deref_mut() {
-                    kr[i] = cscale * conduction(vol_b, work.rho[a], cond, cond, 1.0, 0.0, x_ab, r2, eta2, scale(x_ab, fr));
+                    for i in 0..m {
+                        let x_ab = xs[i];
+                        kr[o + i] = cscale * conduction(vol[bs[i] as usize], rho_a, cond, cond, 1.0, 0.0, x_ab, dot(x_ab, x_ab), eta2, scale(x_ab, fr[i]));
+                    }
                 }
             }
             for (s, l) in others.iter().zip([&nb.wt, &nb.wl]) {

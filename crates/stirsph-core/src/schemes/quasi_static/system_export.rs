@@ -74,6 +74,9 @@ pub struct IterationCost {
     pub precond_s: f64,
     pub matvec_s: f64,
     pub stream_s: f64,
+    /// Fraction of the factor's values that the sweeps take alone, outside the subtrees they
+    /// sweep at once (`ldlt_sweeps.rs`; 1 when they run serially).
+    pub top_fraction: f64,
 }
 
 /// Times the parts of an iteration on `sys` (a fresh LDL^T of its S, as the solver builds it).
@@ -123,7 +126,8 @@ pub fn iteration_cost(sys: &System, reps: usize) -> Result<IterationCost, String
             .collect(),
     );
     std::hint::black_box(acc);
-    Ok(IterationCost { nnz_l: f.values.len(), blocks: sys.blocks.len(), precond_s, matvec_s, stream_s })
+    let top_fraction = f.plan.as_ref().map_or(1.0, |p| p.top_fraction);
+    Ok(IterationCost { nnz_l: f.values.len(), blocks: sys.blocks.len(), precond_s, matvec_s, stream_s, top_fraction })
 }
 
 /// The system as a scalar CSR matrix (row pointers, column indices, values), unknown 3a + i

@@ -432,3 +432,39 @@ fn ldlt_bicgstab_falls_back_to_the_lu_and_counts_it() {
     ld.solve(&sys, LdltBicgstab, true).unwrap();
     assert_eq!((ld.ldlt_solves, ld.lu_fallbacks, ld.factorisations), (1, 1, 1));
 }
+
+#[test]
+fn ldlt_sweeps_over_subtrees_equal_faers_serial_sweeps_to_the_bit() {
+    use super::ldlt_sweeps::{solve_in_place, SweepPlan};
+    use super::linear_ops::{build_s, transpose_positions, LdltFactor};
+    use faer::dyn_stack::{MemBuffer, MemStack};
+    use faer::sparse::linalg::cholesky::supernodal::SupernodalLdltRef;
+    use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
+    let mut v4b = annulus(5e-4, ViscousOperator::FullStress);
+    v4b.material.viscosity_law = ViscosityLawKind::RadialPower;
+    v4b.material.radial_power.mu1 = MU;
+    v4b.material.radial_power.r1 = R1;
+    v4b.material.radial_power.exponent = -2.0;
+    for case in [v4b, plate(0.5)] {
+        let sim = Simulation::new(case).unwrap();
+        let (sys, _) = system_of(&sim);
+        let tpos = transpose_positions(&sys).unwrap();
+        let r: Vec<f64> = (0..sys.n).map(|i| sys.scale[i / 3]).collect();
+        let mut f = LdltFactor::analyse(sys.ptr.clone(), sys.cols.clone(), build_s(&sys, &tpos, None), r).unwrap();
+        f.factorise().unwrap();
+        let SymbolicCholeskyRaw::Supernodal(sn) = f.symbolic.raw() else { panic!("a simplicial factor") };
+        let plan = SweepPlan::new(sn).expect("supernodes in postorder");
+        let b = faer::Mat::<f64>::from_fn(sys.n, 1, |i, _| ((i * 7919) % 1013) as f64 / 1013.0 - 0.5);
+        let par = faer::get_global_parallelism();
+        let ldlt = SupernodalLdltRef::new(sn, &f.values);
+        let mut want = b.clone();
+        let mut mem = MemBuffer::new(sn.solve_in_place_scratch::<f64>(1, par));
+        ldlt.solve_in_place_with_conj(faer::Conj::No, want.as_mut(), par, MemStack::new(&mut mem));
+        let mut got = b.clone();
+        solve_in_place(&plan, ldlt, &mut got, par);
+        let differ = (0..sys.n).filter(|&i| got[(i, 0)].to_bits() != want[(i, 0)].to_bits()).count();
+        eprintln!("n = {}: {} supernodes, top {:.1}% of the factor, {differ} entries differ", sys.n, sn.n_supernodes(), 100.0 * plan.top_fraction);
+        assert_eq!(differ, 0);
+        assert!(plan.top_fraction < 0.5, "top {}", plan.top_fraction);
+    }
+}
