@@ -3,10 +3,9 @@
 //! iteration, and faer 0.24 runs the sweeps supernode after supernode, so two threads did not
 //! speed them up; bench/RESULTS.md, "What bounds an iteration").
 //!
-//! With L D L^T = P S P^T (faer's supernodal factor, supernodes numbered in a postorder of the
-//! elimination tree, so that a subtree is a contiguous range of supernodes and of columns), the
-//! forward sweep L y = b updates, at supernode s, the rows of its pattern, which are all in
-//! ancestors of s. So the sweeps of two disjoint subtrees touch disjoint columns except for the
+//! With L D L^T = P S P^T (faer's supernodal factor, supernodes numbered children before
+//! parents), the forward sweep L y = b updates, at supernode s, the rows of its pattern, which are
+//! all in ancestors of s. So the sweeps of two disjoint subtrees touch disjoint columns except for the
 //! rows of their common ancestors.
 //!
 //! * Plan (`SweepPlan::new`, a function of the symbolic factor only): the heaviest subtrees
@@ -27,8 +26,6 @@
 //!   and the top's, which are final, and write their own).
 //!
 //! Tested against faer's own solve, to the bit, on the weld's system (`tests.rs`).
-use std::ops::Range;
-
 use faer::linalg::matmul::matmul_with_conj;
 use faer::linalg::triangular_solve::{solve_unit_lower_triangular_in_place_with_conj, solve_unit_upper_triangular_in_place_with_conj};
 use faer::sparse::linalg::cholesky::supernodal::{SupernodalLdltRef, SymbolicSupernodalCholesky};
@@ -42,8 +39,8 @@ pub const TASKS: usize = 4;
 /// Which subtrees each task sweeps, and where the kept updates go.
 #[derive(Clone, Debug)]
 pub struct SweepPlan {
-    /// Per task, its subtrees as ascending ranges of supernodes.
-    tasks: Vec<Vec<Range<usize>>>,
+    /// Per task, the supernodes of its subtrees, ascending.
+    tasks: Vec<Vec<usize>>,
     /// Per supernode: the task whose subtree holds it (None: the top).
     owner: Vec<Option<usize>>,
     /// Per supernode of a subtree: the position in its pattern of the first row outside the
@@ -57,8 +54,8 @@ pub struct SweepPlan {
 }
 
 impl SweepPlan {
-    /// The plan of a supernodal factor; None when its supernodes are not in a postorder (then
-    /// the serial sweep is used).
+    /// The plan of a supernodal factor; None when a supernode's parent is numbered before it
+    /// (then faer's serial sweeps are used).
     pub fn new(sym: &SymbolicSupernodalCholesky<usize>) -> Option<SweepPlan> {
         let ns = sym.n_supernodes();
         let (begin, end) = (sym.supernode_begin(), sym.supernode_end());
@@ -77,25 +74,16 @@ impl SweepPlan {
                 (w * (w + pattern(s).len())) as f64
             })
             .collect();
-        let (mut size, mut sub) = (vec![1usize; ns], work.clone());
+        let mut sub = work.clone();
         let mut children: Vec<Vec<usize>> = vec![Vec::new(); ns];
         for s in 0..ns {
             if let Some(p) = parent[s] {
+                // A topological order (children before parents) is what the sweeps rely on.
                 if p <= s {
                     return None;
                 }
-                size[p] += size[s];
                 sub[p] += sub[s];
                 children[p].push(s);
-            }
-        }
-        // Postorder: every subtree is the range [s + 1 - size, s], nested in its parent's.
-        let first = |s: usize| s + 1 - size[s];
-        for s in 0..ns {
-            if let Some(p) = parent[s] {
-                if first(s) < first(p) {
-                    return None;
-                }
             }
         }
         let total: f64 = work.iter().sum();
@@ -119,25 +107,33 @@ impl SweepPlan {
         // Deal the subtrees, heaviest first, to the lightest task (lowest index on ties).
         cand.sort_by(|&a, &b| sub[b].total_cmp(&sub[a]).then(a.cmp(&b)));
         let mut load = vec![0.0f64; TASKS];
-        let mut tasks: Vec<Vec<Range<usize>>> = vec![Vec::new(); TASKS];
-        for &s in &cand {
+        let mut tasks: Vec<Vec<usize>> = vec![Vec::new(); TASKS];
+        for &r in &cand {
             let t = (0..TASKS).min_by(|&a, &b| load[a].total_cmp(&load[b]).then(a.cmp(&b))).expect("tasks");
-            load[t] += sub[s];
-            tasks[t].push(first(s)..s + 1);
+            load[t] += sub[r];
+            let mut stack = vec![r];
+            while let Some(s) = stack.pop() {
+                tasks[t].push(s);
+                stack.extend_from_slice(&children[s]);
+            }
         }
         let mut owner = vec![None; ns];
+        for (t, nodes) in tasks.iter_mut().enumerate() {
+            nodes.sort_unstable();
+            for &s in nodes.iter() {
+                owner[s] = Some(t);
+            }
+        }
+        // A supernode's pattern lists its ancestors ascending: those in its subtree (numbered
+        // up to the subtree's root) come before those in the top (the root's ancestors).
         let (mut split, mut offset, mut buf_len) = (vec![0; ns], vec![0; ns], vec![0; TASKS]);
-        for (t, ranges) in tasks.iter_mut().enumerate() {
-            ranges.sort_by_key(|r| r.start);
-            for r in ranges.iter() {
-                let col_end = end[r.end - 1];
-                for s in r.clone() {
-                    owner[s] = Some(t);
-                    let p = pattern(s);
-                    split[s] = p.partition_point(|&row| row < col_end);
-                    offset[s] = buf_len[t];
-                    buf_len[t] += p.len() - split[s];
-                }
+        for (t, nodes) in tasks.iter().enumerate() {
+            for &s in nodes {
+                let p = pattern(s);
+                split[s] = p.partition_point(|&row| owner[sn_of[row]].is_some());
+                debug_assert!(p[split[s]..].iter().all(|&row| owner[sn_of[row]].is_none()));
+                offset[s] = buf_len[t];
+                buf_len[t] += p.len() - split[s];
             }
         }
         debug_assert!(top.iter().zip(&owner).all(|(&t, o)| t == o.is_none()));
@@ -216,8 +212,8 @@ pub fn solve_in_place(plan: &SweepPlan, f: SupernodalLdltRef<'_, usize, f64>, y:
         .map(|(t, ranges)| {
             let mut buf = vec![0.0; plan.buf_len[t]];
             let mut tmp = Mat::<f64>::zeros(max_pattern, 1);
-            for r in ranges {
-                for s in r.clone() {
+            for &s in ranges {
+                {
                     forward_block(f, s, shared, &mut tmp, par);
                     let p = f.supernode(s).pattern();
                     let k = plan.split[s];
@@ -272,10 +268,8 @@ pub fn solve_in_place(plan: &SweepPlan, f: SupernodalLdltRef<'_, usize, f64>, y:
     }
     plan.tasks.par_iter().for_each(|ranges| {
         let mut tmp = Mat::<f64>::zeros(max_pattern, 1);
-        for r in ranges.iter().rev() {
-            for s in r.clone().rev() {
-                backward_block(f, s, shared, &mut tmp, par);
-            }
+        for &s in ranges.iter().rev() {
+            backward_block(f, s, shared, &mut tmp, par);
         }
     });
 }

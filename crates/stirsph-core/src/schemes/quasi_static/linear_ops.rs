@@ -22,6 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use super::assembly::{Block, System};
 use super::ldlt_sweeps::{self, SweepPlan};
+use super::nd_ordering::nested_dissection;
 
 /// Pair entries of S below DROP_TOL sqrt(|s_ii s_jj|) are left out of the factorised matrix.
 pub const DROP_TOL: f64 = 1e-2;
@@ -145,10 +146,16 @@ pub(super) struct LdltFactor {
 }
 
 impl LdltFactor {
-    /// The symbolic analysis of S's pattern (AMD ordering, deterministic) with the values not
-    /// yet factorised.
+    /// The symbolic analysis of S's pattern (METIS's nested dissection of the particles,
+    /// `nd_ordering.rs`, or faer's AMD if METIS fails; deterministic) with the values not yet
+    /// factorised.
     pub(super) fn analyse(ptr: Vec<usize>, cols: Vec<u32>, s: SparseColMat<usize, f64>, r: Vec<f64>) -> Result<LdltFactor, String> {
-        let symbolic = factorize_symbolic_cholesky(s.symbolic(), Side::Upper, SymmetricOrdering::Amd, CholeskySymbolicParams::default()).map_err(|e| format!("symbolic Cholesky: {e:?}"))?;
+        let nd = nested_dissection(&ptr, &cols).filter(|(f, _)| f.len() == s.nrows());
+        let ordering = match &nd {
+            Some((fwd, inv)) => SymmetricOrdering::Custom(faer::perm::PermRef::new_checked(fwd, inv, fwd.len())),
+            None => SymmetricOrdering::Amd,
+        };
+        let symbolic = factorize_symbolic_cholesky(s.symbolic(), Side::Upper, ordering, CholeskySymbolicParams::default()).map_err(|e| format!("symbolic Cholesky: {e:?}"))?;
         let len = symbolic.len_val();
         let plan = match symbolic.raw() {
             SymbolicCholeskyRaw::Supernodal(sn) => SweepPlan::new(sn),

@@ -35,6 +35,7 @@ pub mod grid_field;
 pub mod heat;
 pub mod ldlt_sweeps;
 pub mod linear_ops;
+pub mod nd_ordering;
 pub mod pair_weights;
 pub mod picard;
 pub mod pressure_work;

@@ -20,7 +20,8 @@
 //!   the geometric mean of the pair (the arithmetic one, (x + 1/x)/2 with x = sqrt(mu_b/mu_a)
 //!   up to 30 at the soft layer of the weld, makes C indefinite: BiCGSTAB diverged there, every
 //!   solve fell back to the LU). Small pair entries are dropped, those coupling the same
-//!   component lumped into the diagonal; faer's supernodal LDL^T (AMD ordering) factorises S
+//!   component lumped into the diagonal; faer's supernodal LDL^T (METIS's nested dissection,
+//!   `nd_ordering.rs`; its sweeps over the elimination tree's subtrees, `ldlt_sweeps.rs`) factorises S
 //!   without pivoting, with fixed pivot signs and dynamic regularisation, as interior-point
 //!   solvers factorise quasi-definite matrices. The preconditioner is x <- R^-1 S^-1 R x.
 //! * Reuse. The ordering and symbolic factorisation (and the set of kept entries) are kept
