@@ -40,12 +40,7 @@ def child(size: float, reps: int, work: str) -> dict:
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=float, nargs="+", default=[1e4], help="unknowns (3 per particle)")
-    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--rounds", type=int, default=3, help="children per size and thread count, alternated")
-    ap.add_argument("--reps", type=int, default=50, help="calls per timed part in a child (median)")
-    ap.add_argument("--json", help="write the records to this file")
-    ap.add_argument("--work", default=os.path.join(HERE, ".scaling"), help="where the weld's field is kept")
-    ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    scaling.add_child_args(ap, "children per size and thread count, alternated", 50, "where the weld's field is kept")
     args = ap.parse_args()
     if args.child:
         print(json.dumps(child(float(args.child[0]), int(args.child[1]), args.work)))

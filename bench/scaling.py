@@ -250,6 +250,17 @@ def main() -> int:
     return 0
 
 
+def add_child_args(ap, rounds_help: str, reps: int, work_help: str) -> None:
+    """The options `iteration_cost.py` and `step_cost.py` share: thread counts, rounds of child
+    processes alternating them, calls per timed part, the JSON file, the kept state's folder."""
+    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--rounds", type=int, default=3, help=rounds_help)
+    ap.add_argument("--reps", type=int, default=reps, help="calls per timed part in a child (median)")
+    ap.add_argument("--json", help="write the records to this file")
+    ap.add_argument("--work", default=os.path.join(HERE, ".scaling"), help=work_help)
+    ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+
+
 def write_json(path: str, records: list, **meta) -> None:
     """Writes the records with the machine, the command and the date to `path`, atomically."""
     meta = {"machine": platform.node(), "cpu": platform.processor(), "cores": os.cpu_count(), **meta,

@@ -29,7 +29,7 @@ import time
 HERE = os.path.dirname(os.path.abspath(__file__))
 CASE = os.path.join(HERE, "..", "cases", "paper-validation.toml")
 sys.path.insert(0, HERE)
-from scaling import write_json  # noqa: E402
+from scaling import add_child_args, write_json  # noqa: E402
 
 PARTS = ["lists_s", "pair_weights_s", "heat_substep_s", "gather_s"]
 
@@ -77,12 +77,7 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--to", type=float, default=2.0, help="weld time of the timed state (s)")
     ap.add_argument("--dx", type=float, default=5e-4, help="particle spacing (m)")
-    ap.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    ap.add_argument("--rounds", type=int, default=3, help="children per thread count, alternated")
-    ap.add_argument("--reps", type=int, default=30, help="calls per timed part in a child (median)")
-    ap.add_argument("--json", help="write the records to this file")
-    ap.add_argument("--work", default=os.path.join(HERE, ".scaling"), help="where the weld's state is kept")
-    ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    add_child_args(ap, "children per thread count, alternated", 30, "where the weld's state is kept")
     args = ap.parse_args()
     if args.child:
         print(json.dumps(child(args.child[0], int(args.child[1]))))

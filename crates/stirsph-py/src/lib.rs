@@ -32,6 +32,18 @@ fn vec2_array<'py>(py: Python<'py>, v: &[[f64; 2]]) -> Bound<'py, PyAny> {
 }
 
 /// A serde_json value as plain Python objects (dict, list, float, int, str, bool, None).
+/// A benchmark's record: counts and times (or fractions) by name.
+fn timing_dict<'py>(py: Python<'py>, counts: &[(&str, usize)], values: &[(&str, f64)]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (k, v) in counts {
+        d.set_item(k, v)?;
+    }
+    for (k, v) in values {
+        d.set_item(k, v)?;
+    }
+    Ok(d)
+}
+
 fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
     use pyo3::IntoPyObjectExt;
     Ok(match v {
@@ -283,15 +295,8 @@ impl Simulation {
     fn step_cost<'py>(&self, py: Python<'py>, reps: usize) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.inner;
         let c = py.detach(|| step_cost::step_cost(&s.model, &s.state, reps));
-        let d = PyDict::new(py);
-        d.set_item("particles", c.particles)?;
-        d.set_item("pairs", c.pairs)?;
-        d.set_item("support_pairs", c.support_pairs)?;
-        d.set_item("lists_s", c.lists_s)?;
-        d.set_item("pair_weights_s", c.pair_weights_s)?;
-        d.set_item("heat_substep_s", c.heat_substep_s)?;
-        d.set_item("gather_s", c.gather_s)?;
-        Ok(d)
+        let counts = [("particles", c.particles), ("pairs", c.pairs), ("support_pairs", c.support_pairs)];
+        timing_dict(py, &counts, &[("lists_s", c.lists_s), ("pair_weights_s", c.pair_weights_s), ("heat_substep_s", c.heat_substep_s), ("gather_s", c.gather_s)])
     }
 
     /// The checkpoint file's bytes (`checkpoint.rs`), holding `driver` (the driver's record,
@@ -354,14 +359,8 @@ impl FlowSystem {
     fn iteration_cost<'py>(&self, py: Python<'py>, reps: usize) -> PyResult<Bound<'py, PyDict>> {
         let sys = &self.sys;
         let c = py.detach(|| system_export::iteration_cost(sys, reps)).map_err(PyRuntimeError::new_err)?;
-        let d = PyDict::new(py);
-        d.set_item("nnz_l", c.nnz_l)?;
-        d.set_item("blocks", c.blocks)?;
-        d.set_item("precond_s", c.precond_s)?;
-        d.set_item("matvec_s", c.matvec_s)?;
-        d.set_item("stream_s", c.stream_s)?;
-        d.set_item("top_fraction", c.top_fraction)?;
-        Ok(d)
+        let times = [("precond_s", c.precond_s), ("matvec_s", c.matvec_s), ("stream_s", c.stream_s), ("top_fraction", c.top_fraction)];
+        timing_dict(py, &[("nnz_l", c.nnz_l), ("blocks", c.blocks)], &times)
     }
 
     /// Solves the system once with the production solver, fresh (no kept factorisation, from

@@ -379,17 +379,23 @@ fn solution_difference(x: &[f64], x_ref: &[f64], mv: &[(f64, f64)], h: f64) -> (
     (dv / vmax, dp / pmax)
 }
 
+/// V4b at dx = 0.5 mm with mu ~ r^-2 (variable mu: the full-stress term E is active).
+fn v4b_radial_power() -> Case {
+    let mut v4b = annulus(5e-4, ViscousOperator::FullStress);
+    v4b.material.viscosity_law = ViscosityLawKind::RadialPower;
+    v4b.material.radial_power.mu1 = MU;
+    v4b.material.radial_power.r1 = R1;
+    v4b.material.radial_power.exponent = -2.0;
+    v4b
+}
+
 #[test]
 fn ldlt_bicgstab_solution_equals_the_lu_one() {
     use super::solver::LinearSolver;
     use crate::case::LinearSolverKind::{LdltBicgstab, Lu};
     // V4b (variable mu: the full-stress term E is active) and the translating pin (a real
     // pressure field), both at dx = 0.5 mm.
-    let mut v4b = annulus(5e-4, ViscousOperator::FullStress);
-    v4b.material.viscosity_law = ViscosityLawKind::RadialPower;
-    v4b.material.radial_power.mu1 = MU;
-    v4b.material.radial_power.r1 = R1;
-    v4b.material.radial_power.exponent = -2.0;
+    let v4b = v4b_radial_power();
     for case in [v4b, plate(0.5)] {
         let sim = Simulation::new(case).unwrap();
         let (sys, mv) = system_of(&sim);
@@ -440,11 +446,7 @@ fn ldlt_sweeps_over_subtrees_equal_faers_serial_sweeps_to_the_bit() {
     use faer::dyn_stack::{MemBuffer, MemStack};
     use faer::sparse::linalg::cholesky::supernodal::SupernodalLdltRef;
     use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
-    let mut v4b = annulus(5e-4, ViscousOperator::FullStress);
-    v4b.material.viscosity_law = ViscosityLawKind::RadialPower;
-    v4b.material.radial_power.mu1 = MU;
-    v4b.material.radial_power.r1 = R1;
-    v4b.material.radial_power.exponent = -2.0;
+    let v4b = v4b_radial_power();
     for case in [v4b, plate(0.5)] {
         let sim = Simulation::new(case).unwrap();
         let (sys, _) = system_of(&sim);
