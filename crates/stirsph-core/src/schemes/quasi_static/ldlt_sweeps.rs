@@ -62,9 +62,7 @@ impl SweepPlan {
         let n = sym.nrows();
         let mut sn_of = vec![0usize; n];
         for s in 0..ns {
-            for c in begin[s]..end[s] {
-                sn_of[c] = s;
-            }
+            sn_of[begin[s]..end[s]].fill(s);
         }
         let pattern = |s: usize| sym.supernode(s).pattern();
         let parent: Vec<Option<usize>> = (0..ns).map(|s| pattern(s).first().map(|&r| sn_of[r])).collect();
@@ -88,25 +86,19 @@ impl SweepPlan {
         }
         let total: f64 = work.iter().sum();
         let mut cand: Vec<usize> = (0..ns).filter(|&s| parent[s].is_none()).collect();
-        let mut top = vec![false; ns];
         let mut top_work = 0.0;
-        loop {
-            // The heaviest candidate (lowest index on ties).
-            let (i, &s) = match cand.iter().enumerate().max_by(|a, b| sub[*a.1].total_cmp(&sub[*b.1]).then(b.1.cmp(a.1))) {
-                Some(x) => x,
-                None => break,
-            };
+        // The heaviest candidate (lowest index on ties), split while it pays.
+        while let Some((i, &s)) = cand.iter().enumerate().max_by(|a, b| sub[*a.1].total_cmp(&sub[*b.1]).then(b.1.cmp(a.1))) {
             if sub[s] <= total / (2 * TASKS) as f64 || children[s].is_empty() || top_work + work[s] > 0.5 * total {
                 break;
             }
             cand.swap_remove(i);
-            top[s] = true;
             top_work += work[s];
             cand.extend_from_slice(&children[s]);
         }
         // Deal the subtrees, heaviest first, to the lightest task (lowest index on ties).
         cand.sort_by(|&a, &b| sub[b].total_cmp(&sub[a]).then(a.cmp(&b)));
-        let mut load = vec![0.0f64; TASKS];
+        let mut load = [0.0f64; TASKS];
         let mut tasks: Vec<Vec<usize>> = vec![Vec::new(); TASKS];
         for &r in &cand {
             let t = (0..TASKS).min_by(|&a, &b| load[a].total_cmp(&load[b]).then(a.cmp(&b))).expect("tasks");
@@ -136,7 +128,6 @@ impl SweepPlan {
                 buf_len[t] += p.len() - split[s];
             }
         }
-        debug_assert!(top.iter().zip(&owner).all(|(&t, o)| t == o.is_none()));
         Some(SweepPlan { tasks, owner, split, offset, buf_len, top_fraction: top_work / total.max(1.0) })
     }
 }
@@ -209,21 +200,19 @@ pub fn solve_in_place(plan: &SweepPlan, f: SupernodalLdltRef<'_, usize, f64>, y:
         .tasks
         .par_iter()
         .enumerate()
-        .map(|(t, ranges)| {
+        .map(|(t, nodes)| {
             let mut buf = vec![0.0; plan.buf_len[t]];
             let mut tmp = Mat::<f64>::zeros(max_pattern, 1);
-            for &s in ranges {
-                {
-                    forward_block(f, s, shared, &mut tmp, par);
-                    let p = f.supernode(s).pattern();
-                    let k = plan.split[s];
-                    for (idx, &i) in p[..k].iter().enumerate() {
-                        // SAFETY: rows of this subtree, written by this task only.
-                        unsafe { *shared.at(i) -= tmp[(idx, 0)] };
-                    }
-                    for j in 0..p.len() - k {
-                        buf[plan.offset[s] + j] = tmp[(k + j, 0)];
-                    }
+            for &s in nodes {
+                forward_block(f, s, shared, &mut tmp, par);
+                let p = f.supernode(s).pattern();
+                let k = plan.split[s];
+                for (idx, &i) in p[..k].iter().enumerate() {
+                    // SAFETY: rows of this subtree, written by this task only.
+                    unsafe { *shared.at(i) -= tmp[(idx, 0)] };
+                }
+                for j in 0..p.len() - k {
+                    buf[plan.offset[s] + j] = tmp[(k + j, 0)];
                 }
             }
             buf
@@ -266,9 +255,9 @@ pub fn solve_in_place(plan: &SweepPlan, f: SupernodalLdltRef<'_, usize, f64>, y:
             backward_block(f, s, shared, &mut tmp, par);
         }
     }
-    plan.tasks.par_iter().for_each(|ranges| {
+    plan.tasks.par_iter().for_each(|nodes| {
         let mut tmp = Mat::<f64>::zeros(max_pattern, 1);
-        for &s in ranges.iter().rev() {
+        for &s in nodes.iter().rev() {
             backward_block(f, s, shared, &mut tmp, par);
         }
     });
