@@ -49,6 +49,8 @@ pub struct SweepPlan {
     offset: Vec<usize>,
     /// Per task, the length of its buffer of kept updates.
     buf_len: Vec<usize>,
+    /// The longest pattern of a supernode (the length of the sweeps' scratch column).
+    max_pattern: usize,
     /// Fraction of the factor's values in the top (swept alone), for the record.
     pub top_fraction: f64,
 }
@@ -128,7 +130,8 @@ impl SweepPlan {
                 buf_len[t] += p.len() - split[s];
             }
         }
-        Some(SweepPlan { tasks, owner, split, offset, buf_len, top_fraction: top_work / total.max(1.0) })
+        let max_pattern = (0..ns).map(|s| pattern(s).len()).max().unwrap_or(0);
+        Some(SweepPlan { tasks, owner, split, offset, buf_len, max_pattern, top_fraction: top_work / total.max(1.0) })
     }
 }
 
@@ -192,7 +195,7 @@ pub fn solve_in_place(plan: &SweepPlan, f: SupernodalLdltRef<'_, usize, f64>, y:
     let ns = sym.n_supernodes();
     let n = sym.nrows();
     assert_eq!(y.nrows(), n);
-    let max_pattern = (0..ns).map(|s| sym.supernode(s).pattern().len()).max().unwrap_or(0);
+    let max_pattern = plan.max_pattern;
     // Every access to y below goes through this pointer.
     let shared = Shared(y.as_ptr_mut(), n);
     // Forward, the subtrees at once.
