@@ -98,7 +98,11 @@ pub struct Kernel {
     pub dim: usize,
     pub h: f64,
     inv_h: f64,
+    /// 1 / h^2.
+    inv_h2: f64,
     support: f64,
+    /// support^2.
+    support2: f64,
     /// alpha_d = sigma_d / h^d.
     alpha: f64,
     /// alpha_d / h.
@@ -125,7 +129,9 @@ impl Kernel {
             dim,
             h,
             inv_h,
+            inv_h2: inv_h * inv_h,
             support: kind.support_q() * h,
+            support2: (kind.support_q() * h) * (kind.support_q() * h),
             alpha,
             alpha_dr: alpha * inv_h,
             alpha_f: alpha * inv_h * inv_h,
@@ -164,6 +170,20 @@ impl Kernel {
             return 0.0;
         }
         self.alpha_f * self.kind.shape_dq_over_q(r * self.inv_h)
+    }
+
+    /// f_over_r(r) from r^2 = |x_ab|^2, for pair loops that have r^2: the Gaussian's w'(q)/q =
+    /// -2 exp(-q^2) needs no square root (q^2 = r^2 / h^2), the others take it. Equal to
+    /// f_over_r(sqrt(r2)) to rounding (tested), 0 for r2 >= support^2.
+    #[inline]
+    pub fn f_over_r_sq(&self, r2: f64) -> f64 {
+        if !(r2 < self.support2) {
+            return 0.0;
+        }
+        match self.kind {
+            KernelKind::Gaussian => self.alpha_f * (-2.0 * gaussian::exp_neg(r2 * self.inv_h2)),
+            k => self.alpha_f * k.shape_dq_over_q(r2.sqrt() * self.inv_h),
+        }
     }
 
     /// (W(r), dW/dr / r) together, for pair loops that need both: the Gaussian evaluates its

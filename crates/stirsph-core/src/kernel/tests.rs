@@ -355,3 +355,27 @@ fn w_and_f_over_r_equals_the_separate_evaluations() {
         }
     }
 }
+
+/// `Kernel::f_over_r_sq(r^2)` equals `f_over_r(sqrt(r^2))` to rounding for every kernel (the
+/// Gaussian's without the square root: 4e-16 of the largest value), 0 from the support on.
+#[test]
+fn f_over_r_from_r_squared_equals_f_over_r() {
+    for kind in KernelKind::ALL {
+        let k = Kernel::new(kind, 2, 1.3e-3);
+        let s = k.support_radius();
+        let f0 = k.f_over_r(0.0).abs();
+        let mut worst: f64 = 0.0;
+        for i in 0..20_000 {
+            let r = 1.05 * s * i as f64 / 20_000.0;
+            let (a, b) = (k.f_over_r_sq(r * r), k.f_over_r(r));
+            if (r - s).abs() > 1e-12 * s {
+                worst = worst.max((a - b).abs() / f0);
+            }
+            if r > s * (1.0 + 1e-12) {
+                assert_eq!(a, 0.0, "{kind:?} at r = {r}");
+            }
+        }
+        eprintln!("{kind:?}: f_over_r_sq against f_over_r: {worst:.1e} of f(0)");
+        assert!(worst < 4e-15, "{kind:?}: worst {worst:e} of f(0)");
+    }
+}

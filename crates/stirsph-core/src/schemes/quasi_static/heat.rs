@@ -81,6 +81,7 @@ pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, ka
     let th = model.work_thermal;
     let law = &model.law;
     let edge: Vec<f64> = (0..work.len())
+        .into_par_iter()
         .map(|a| match model.walls {
             Some(shape) if model.h_edge > 0.0 => shape.edge_length(work.x[a], model.dx),
             _ => 0.0,

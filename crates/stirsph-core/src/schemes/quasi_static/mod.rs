@@ -61,7 +61,7 @@ use crate::model::Model;
 use crate::neighbors::CellGrid;
 use crate::schemes::neighbors::{self, NeighborCache, SKIN_FRACTION};
 use crate::state::{Loads, State};
-use crate::vec2::{add, scale, V2};
+use crate::vec2::{add, scale};
 use rayon::prelude::*;
 use advection::{Snapshot, SnapshotParts};
 use flow::{solve_flow, SolveReport};
@@ -221,15 +221,6 @@ fn centre(model: &Model, t: f64) -> [f64; 2] {
 
 /// Solves the flow at the current state and stores the snapshot.
 pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache) -> Result<Loads, String> {
-    let fm_owned;
-    let model: &Model = match std::env::var("STIRSPH_FLOW_KERNEL_H") {
-        Ok(v) => {
-            let f: f64 = v.parse().unwrap();
-            fm_owned = Model { kernel: crate::kernel::Kernel::new(crate::kernel::KernelKind::WendlandC2, model.dim, f * model.dx), ..model.clone() };
-            &fm_owned
-        }
-        Err(_) => model,
-    };
     // Not with a flow zone: the global thermal model's pairs are built once, by index.
     if model.zone.is_none() && cache.last.stats.solves % REORDER_EVERY_SOLVES == 0 && !st.work.is_empty() {
         let grid = CellGrid::build(&st.work.x, model.kernel.support_radius(), model.periodic);
@@ -253,17 +244,6 @@ pub fn refresh(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCac
     }
     let time = st.time;
     let c = centre(model, time);
-    if std::env::var_os("STIRSPH_EULER_WARM").is_some() && model.zone.is_none() {
-        if let Some(snap) = cache.snapshot.as_ref() {
-            if cache.lin.last_x.len() == 3 * st.work.len() {
-                let vs: Vec<V2> = st.work.x.par_iter().map(|&x| snap.sample(model, crate::vec2::sub(x, c)).0).collect();
-                for (a, v) in vs.iter().enumerate() {
-                    cache.lin.last_x[3 * a] = v[0];
-                    cache.lin.last_x[3 * a + 1] = v[1];
-                }
-            }
-        }
-    }
     let (f, zone_set) = match model.zone {
         None => {
             let t_nb = std::time::Instant::now();
@@ -479,8 +459,9 @@ pub fn step(model: &Model, q: &QuasiStatic, st: &mut State, cache: &mut QsCache,
     } else {
         first.iter().zip(&cache.last.mu_solve).map(|(f, &mu_own)| (f.1[0], advection::heating_viscosity(f.1, mu_own))).unzip()
     };
-    for a in 0..st.work.len() {
-        st.work.mu[a] = law.mu_at(st.work.temp[a], st.work.strain_rate[a], st.work.x[a]);
+    {
+        let w = &mut st.work;
+        w.mu.par_iter_mut().zip(&w.temp).zip(&w.strain_rate).zip(&w.x).for_each(|(((mu, &t), &e), &x)| *mu = law.mu_at(t, e, x));
     }
     let weights = pair_weights::pair_weights(model, &st.work, [&st.tool, &st.wall], nb);
     let th = tool_heat::tool_heat(model, &st.work, &st.tool, nb);
