@@ -123,6 +123,7 @@ impl Kernel {
             "Kernel::new: smoothing length must be > 0, got {h}"
         );
         let inv_h = 1.0 / h;
+        let support = kind.support_q() * h;
         let alpha = kind.sigma(dim) * inv_h.powi(dim as i32);
         Kernel {
             kind,
@@ -130,8 +131,8 @@ impl Kernel {
             h,
             inv_h,
             inv_h2: inv_h * inv_h,
-            support: kind.support_q() * h,
-            support2: (kind.support_q() * h) * (kind.support_q() * h),
+            support,
+            support2: support * support,
             alpha,
             alpha_dr: alpha * inv_h,
             alpha_f: alpha * inv_h * inv_h,

@@ -356,12 +356,13 @@ fn w_and_f_over_r_equals_the_separate_evaluations() {
     }
 }
 
-/// `Kernel::f_over_r_sq(r^2)` equals `f_over_r(sqrt(r^2))` to rounding for every kernel (the
-/// Gaussian's without the square root: 4e-16 of the largest value), 0 from the support on.
+/// `Kernel::f_over_r_sq(r^2)` equals `f_over_r(sqrt(r^2))` to rounding for every kernel in 2D
+/// and 3D (the Gaussian's, without the square root, to 2.7e-16 of f(0) in 2D), 0 beyond the
+/// support.
 #[test]
 fn f_over_r_from_r_squared_equals_f_over_r() {
-    for kind in KernelKind::ALL {
-        let k = Kernel::new(kind, 2, 1.3e-3);
+    for k in all_kernels() {
+        let kind = k.kind;
         let s = k.support_radius();
         let f0 = k.f_over_r(0.0).abs();
         let mut worst: f64 = 0.0;
@@ -375,7 +376,7 @@ fn f_over_r_from_r_squared_equals_f_over_r() {
                 assert_eq!(a, 0.0, "{kind:?} at r = {r}");
             }
         }
-        eprintln!("{kind:?}: f_over_r_sq against f_over_r: {worst:.1e} of f(0)");
+        eprintln!("{kind:?} {}D h = {}: f_over_r_sq against f_over_r: {worst:.1e} of f(0)", k.dim, k.h);
         assert!(worst < 4e-15, "{kind:?}: worst {worst:e} of f(0)");
     }
 }
