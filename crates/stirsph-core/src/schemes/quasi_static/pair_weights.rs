@@ -1,5 +1,5 @@
 //! The kernel weights an advection step needs, evaluated once per step at the start-of-step
-//! positions: fv_ab = V_b F(r_ab) (with grad_a W_ab = F(r_ab) x_ab, `Kernel::f_over_r`) for every
+//! positions: fv_ab = V_b F(r_ab) (with grad_a W_ab = F(r_ab) x_ab, `Kernel::f_over_r_sq` of r_ab^2) for every
 //! workpiece pair, and the shifting concentration gradient grad C_a = sum_b V_b grad_a W_ab over
 //! every set (workpiece, tool, walls). Conduction (`heat.rs`) and the shifting's temperature
 //! gradient (`advection.rs`) are then sums over the stored weights without further kernel
