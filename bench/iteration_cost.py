@@ -9,7 +9,8 @@ per thread count and round, alternating the thread counts. Each child times, as 
 --reps calls (`system_export::iteration_cost` in the core):
 * `precond`: one application of the LDL^T preconditioner, i.e. a forward and a backward sweep over
   the supernodal factor (faer's kernels, the subtrees of the elimination tree at once,
-  `ldlt_sweeps.rs`); an iteration makes two; `top_fraction` is the factor's share swept alone;
+  `ldlt_sweeps.rs`); an iteration makes two; `top_fraction` is the factor's share swept alone,
+  `span_fraction` its share on the critical path (each level's heaviest task and the top);
 * `matvec`: one product with A (the block operator); an iteration makes two;
 * `stream`: one pass over the factor's values, summed with eight accumulators: what reading
   the factor once costs on this machine, the memory floor of one sweep.
@@ -66,13 +67,13 @@ def main() -> int:
             med = {k: statistics.median(r[k] for r in rs) for k in ("precond_s", "matvec_s", "stream_s")}
             r0 = rs[0]
             rec = {"unknowns": r0["unknowns"], "threads": t, "rounds": len(rs), "nnz_l": r0["nnz_l"], "blocks": r0["blocks"],
-                   "top_fraction": r0.get("top_fraction"), **med,
+                   "top_fraction": r0.get("top_fraction"), "span_fraction": r0.get("span_fraction"), **med,
                    "iteration_floor_s": 4 * med["stream_s"] + 2 * med["matvec_s"],
                    "iteration_parts_s": 2 * med["precond_s"] + 2 * med["matvec_s"],
                    "sweep_gb_s": 2 * 8 * r0["nnz_l"] / med["precond_s"] / 1e9, "stream_gb_s": 8 * r0["nnz_l"] / med["stream_s"] / 1e9,
                    "all": rs}
             records.append(rec)
-            print(f"n={rec['unknowns']:8d} threads {t}: nnz(L) {rec['nnz_l']:.3e} ({100 * (rec['top_fraction'] or 1):.0f}% swept alone), precond {1e3 * med['precond_s']:.2f} ms "
+            print(f"n={rec['unknowns']:8d} threads {t}: nnz(L) {rec['nnz_l']:.3e} ({100 * (rec['top_fraction'] or 1):.0f}% swept alone, {100 * (rec['span_fraction'] or 1):.0f}% on the critical path), precond {1e3 * med['precond_s']:.2f} ms "
                   f"({rec['sweep_gb_s']:.1f} GB/s over two sweeps), matvec {1e3 * med['matvec_s']:.3f} ms, "
                   f"stream {1e3 * med['stream_s']:.2f} ms ({rec['stream_gb_s']:.1f} GB/s); iteration "
                   f"{1e3 * rec['iteration_parts_s']:.1f} ms against a floor of {1e3 * rec['iteration_floor_s']:.1f} ms", flush=True)

@@ -1,9 +1,10 @@
 """What a quasi-static step costs outside the solves, part by part (issue #19).
 
-    python bench/step_cost.py [--to 2.0] [--dx 5e-4] [--threads 1 2] [--rounds 3] [--reps 30]
-                              [--json FILE] [--work DIR]
+    python bench/step_cost.py [--to 2.0] [--dx 5e-4] [--kernel NAME] [--threads 1 2] [--rounds 3]
+                              [--reps 30] [--json FILE] [--work DIR]
 
-The paper weld (cases/paper-validation.toml, particle spacing --dx) is run once to t = --to and
+The paper weld (cases/paper-validation.toml, particle spacing --dx, its Gaussian kernel or
+--kernel, e.g. `cubic-spline` as `bench/throughput.py` runs it) is run once to t = --to and
 its checkpoint kept in --work (remade when this build cannot read it). Children restore it, one
 per thread count and round, alternating the thread counts, and time as medians over --reps calls
 (`schemes/quasi_static/step_cost.rs` in the core):
@@ -34,16 +35,17 @@ from scaling import add_child_args, write_json  # noqa: E402
 PARTS = ["lists_s", "pair_weights_s", "heat_substep_s", "gather_s"]
 
 
-def state_path(work: str, to: float, dx: float) -> str:
-    return os.path.join(work, f"weld_state_dx{dx:g}_t{to:g}.bin")
+def state_path(work: str, to: float, dx: float, kernel: str | None = None) -> str:
+    tag = f"_{kernel}" if kernel else ""
+    return os.path.join(work, f"weld_state_dx{dx:g}_t{to:g}{tag}.bin")
 
 
-def make_state(work: str, to: float, dx: float) -> str:
+def make_state(work: str, to: float, dx: float, kernel: str | None = None) -> str:
     """The weld's checkpoint at t = `to`, made once and kept (remade if this build cannot read it)."""
     from stirsph import _core
     from stirsph.case import core_json, load_case
 
-    path = state_path(work, to, dx)
+    path = state_path(work, to, dx, kernel)
     if os.path.exists(path):
         try:
             with open(path, "rb") as f:
@@ -51,7 +53,7 @@ def make_state(work: str, to: float, dx: float) -> str:
             return path
         except Exception as e:  # a checkpoint of another build: make it again
             print(f"  {path}: {e}; making it again", file=sys.stderr)
-    case = load_case(CASE, [f"particles.dx={dx}"])
+    case = load_case(CASE, [f"particles.dx={dx}"] + ([f'particles.kernel="{kernel}"'] if kernel else []))
     t0 = time.perf_counter()
     sim = _core.Simulation(core_json(case))
     sim.advance(to, 1e9)
@@ -77,13 +79,14 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--to", type=float, default=2.0, help="weld time of the timed state (s)")
     ap.add_argument("--dx", type=float, default=5e-4, help="particle spacing (m)")
+    ap.add_argument("--kernel", help="the particles' kernel (default: the case's, the Gaussian)")
     add_child_args(ap, "children per thread count, alternated", 30, "where the weld's state is kept")
     args = ap.parse_args()
     if args.child:
         print(json.dumps(child(args.child[0], int(args.child[1]))))
         return 0
     os.makedirs(args.work, exist_ok=True)
-    path = make_state(args.work, args.to, args.dx)
+    path = make_state(args.work, args.to, args.dx, args.kernel)
     runs: dict[int, list[dict]] = {t: [] for t in args.threads}
     for _ in range(args.rounds):
         for t in args.threads:
@@ -96,7 +99,7 @@ def main() -> int:
     records = []
     for t, rs in runs.items():
         rec = {k: rs[0][k] for k in ("particles", "pairs", "support_pairs")}
-        rec.update({"threads": t, "to_s": args.to, "dx_m": args.dx, "rounds": rs})
+        rec.update({"threads": t, "to_s": args.to, "dx_m": args.dx, "kernel": args.kernel or "case", "rounds": rs})
         for k in PARTS:
             m = statistics.median(r[k] for r in rs)
             rec[k] = m

@@ -5,7 +5,7 @@
 `--scheme` names the scheme timed: `wcsph-verlet` (the default, the paper's explicit step) or
 `quasi-static` (the production scheme: its steps include the velocity solves, one every 20 steps
 or sooner, so a block of steps is timed whole and the stage profile says how much of it the
-solves take). The scheme is set on the case explicitly: cases/paper-validation.toml itself runs
+solves take, and the step outside the solves per particle is reported apart). The scheme is set on the case explicitly: cases/paper-validation.toml itself runs
 the quasi-static scheme since 2026-12-14, and before `--scheme` existed this benchmark timed that
 scheme while calling it the explicit step.
 
@@ -28,6 +28,10 @@ import statistics
 import subprocess
 import sys
 import time
+
+
+# The quasi-static profile's parts that every step makes (the rest belong to the solves).
+STEP_PARTS = ("step_neighbours_s", "heat_s", "sampling_s", "advection_s", "shifting_s")
 
 
 def time_steps(sim, steps: int, repeats: int) -> list[float]:
@@ -72,13 +76,28 @@ def measure(particles: int, steps: int, repeats: int, scheme: str) -> dict:
     else:
         # The first solve was made at construction; a few steps past the start.
         time_steps(sim, 2, 1)
+        q0 = sim.summary()["quasi_static"]
         walls = time_steps(sim, steps, repeats)
     per_step = statistics.median(walls)
     summ = sim.summary()
     prof = summ.get("profile_s") or {}
+    timed = {}
     if scheme == "quasi-static":
         # Its stage profile (s, summed over the run): solves and steps.
         prof = {k: v for k, v in summ["quasi_static"]["profile"].items() if k.endswith("_s")}
+        # The timed steps alone: each part's seconds per step, and the step outside the solves
+        # (the parts every step makes: lists, heat, sampling, advection, shifting) per particle.
+        q1 = summ["quasi_static"]
+        k = steps * repeats
+        per = {key: (q1["profile"][key] - q0["profile"][key]) / k for key in prof}
+        outside = sum(per[key] for key in STEP_PARTS)
+        timed = {
+            "timed_solves": q1["solves"] - q0["solves"],
+            "timed_krylov_iterations": q1["krylov_iterations"] - q0["krylov_iterations"],
+            "timed_seconds_per_step_by_part": per,
+            "outside_solves_seconds_per_step": outside,
+            "outside_solves_us_per_particle": 1e6 * outside / n,
+        }
     tot = sum(prof.values())
     return {
         "scheme": scheme,
@@ -98,6 +117,7 @@ def measure(particles: int, steps: int, repeats: int, scheme: str) -> dict:
         "speedup_over_baseline": statistics.median(base) / per_step if base else None,
         "profile_fraction": {k: v / tot for k, v in prof.items()} if tot > 0 else {},
         "peak_rss_MiB": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0,
+        **timed,
     }
 
 

@@ -104,8 +104,11 @@ def test_the_iteration_cost_times_the_solvers_own_factor():
     assert n // 3 <= c["blocks"] and len(a["data"]) <= 9 * c["blocks"]
     for k in ("precond_s", "matvec_s", "stream_s"):
         assert 0.0 < c[k] < 10.0, (k, c[k])
-    # The share of the factor the sweeps take alone, outside the subtrees swept at once.
-    assert 0.0 < c["top_fraction"] <= 1.0
+    # The share of the factor the sweeps take alone, outside the subtrees swept at once, within
+    # the share on their critical path (each level's heaviest task and the top), which with four
+    # tasks a level is at least a quarter of the factor.
+    assert 0.0 <= c["top_fraction"] <= c["span_fraction"] <= 1.0
+    assert c["span_fraction"] >= 0.25 - 1e-12
 
 
 def test_the_step_cost_times_the_parts_of_a_step():

@@ -13,6 +13,11 @@ Cm - B F^-1 Bt):
 * `diag-amg`: S = diag(Cm - B diag(F)^-1 Bt), F by AMG;
 * `bfbt-exact`: S^-1 = -L^-1 (B D^-1 F D^-1 Bt) L^-1 with L = B D^-1 Bt - Cm, D = diag(F) (the
   scaled BFBT of Elman / Rudi et al. with diagonal weights, with the stabilisation only in L);
+* `lsc-stab-exact` / `lsc-stab-amg`: a least-squares commutator that sees the stabilisation
+  (after Elman, Howle, Shadid, Silvester and Tuminaro, SISC 2008, with the stabilisation C = -Cm
+  in the outer and in the middle operator): S^-1 = -L^-1 (B D^-1 F D^-1 Bt + C) L^-1 with
+  L = B D^-1 Bt + C, D = diag(F). On the smooth modes it is BFBT; on the checkerboard modes, where
+  B x ~ 0 and C is the Schur complement, it is C^-1. L by sparse LU / by one V-cycle;
 * `mono-bgs`: one smoothed-aggregation V-cycle of the whole system with 3 x 3 nodal blocks and
   block Gauss-Seidel smoothing (no splitting).
 `--export DIR` writes A, F, Bt, -S (SIMPLE) and b as raw CSR arrays for
@@ -83,6 +88,12 @@ def preconditioner(A, variant: str):
 
         def s_inv(r):
             return -l_inv(r)
+    elif variant in ("lsc-stab-exact", "lsc-stab-amg"):
+        l_inv = spla.splu(L).solve if exact else amg(L, 0.25)
+        mid = (B @ Di @ F @ Di @ Bt - Cm).tocsr()
+
+        def s_inv(r):
+            return -l_inv(mid @ l_inv(r))
     elif variant == "bfbt-exact":
         l_inv = spla.splu(L).solve
 

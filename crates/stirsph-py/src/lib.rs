@@ -354,12 +354,13 @@ impl FlowSystem {
     /// The parts of one BiCGSTAB iteration timed apart (`system_export::iteration_cost`): a dict
     /// of `nnz_l`, `blocks`, and the medians over `reps` calls (s) of `precond_s` (one LDL^T
     /// application), `matvec_s` (one product with A) and `stream_s` (one streaming pass over the
-    /// factor's values), and `top_fraction` (the factor's share that the sweeps take alone).
+    /// factor's values), `top_fraction` (the factor's share that the sweeps take alone) and
+    /// `span_fraction` (its share on the sweeps' critical path).
     #[pyo3(signature = (reps = 50))]
     fn iteration_cost<'py>(&self, py: Python<'py>, reps: usize) -> PyResult<Bound<'py, PyDict>> {
         let sys = &self.sys;
         let c = py.detach(|| system_export::iteration_cost(sys, reps)).map_err(PyRuntimeError::new_err)?;
-        let times = [("precond_s", c.precond_s), ("matvec_s", c.matvec_s), ("stream_s", c.stream_s), ("top_fraction", c.top_fraction)];
+        let times = [("precond_s", c.precond_s), ("matvec_s", c.matvec_s), ("stream_s", c.stream_s), ("top_fraction", c.top_fraction), ("span_fraction", c.span_fraction)];
         timing_dict(py, &[("nnz_l", c.nnz_l), ("blocks", c.blocks)], &times)
     }
 

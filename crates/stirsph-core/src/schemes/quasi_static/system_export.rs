@@ -77,6 +77,9 @@ pub struct IterationCost {
     /// Fraction of the factor's values that the sweeps take alone, outside the subtrees they
     /// sweep at once (`ldlt_sweeps.rs`; 1 when they run serially).
     pub top_fraction: f64,
+    /// Fraction of the factor's values on the sweeps' critical path (each level's heaviest task
+    /// and the top; 1 when they run serially).
+    pub span_fraction: f64,
 }
 
 /// Times the parts of an iteration on `sys` (a fresh LDL^T of its S, as the solver builds it).
@@ -127,7 +130,8 @@ pub fn iteration_cost(sys: &System, reps: usize) -> Result<IterationCost, String
     );
     std::hint::black_box(acc);
     let top_fraction = f.plan.as_ref().map_or(1.0, |p| p.top_fraction);
-    Ok(IterationCost { nnz_l: f.values.len(), blocks: sys.blocks.len(), precond_s, matvec_s, stream_s, top_fraction })
+    let span_fraction = f.plan.as_ref().map_or(1.0, |p| p.span_fraction);
+    Ok(IterationCost { nnz_l: f.values.len(), blocks: sys.blocks.len(), precond_s, matvec_s, stream_s, top_fraction, span_fraction })
 }
 
 /// The system as a scalar CSR matrix (row pointers, column indices, values), unknown 3a + i

@@ -465,8 +465,11 @@ fn ldlt_sweeps_over_subtrees_equal_faers_serial_sweeps_to_the_bit() {
         let mut got = b.clone();
         solve_in_place(&plan, ldlt, &mut got, par);
         let differ = (0..sys.n).filter(|&i| got[(i, 0)].to_bits() != want[(i, 0)].to_bits()).count();
-        eprintln!("n = {}: {} supernodes, top {:.1}% of the factor, {differ} entries differ", sys.n, sn.n_supernodes(), 100.0 * plan.top_fraction);
+        eprintln!("n = {}: {} supernodes, shares of the factor by level {:.3?}, critical path {:.3}, {differ} entries differ", sys.n, sn.n_supernodes(), plan.level_fraction, plan.span_fraction);
         assert_eq!(differ, 0);
-        assert!(plan.top_fraction < 0.5, "top {}", plan.top_fraction);
+        // The second level's tasks apply the first level's kept updates: the comparison sees them.
+        assert!(plan.level_fraction[1] > 0.0, "{:?}", plan.level_fraction);
+        // Three levels of subtrees leave little to sweep alone (one level left 28% at 1e4 unknowns).
+        assert!(plan.top_fraction < 0.1, "top {}", plan.top_fraction);
     }
 }
