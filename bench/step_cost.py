@@ -14,8 +14,10 @@ per thread count and round, alternating the thread counts, and time as medians o
 * `heat_substep`: one sub-step of the heat (conduction over the stored coefficients, losses);
 * `gather`: one pass reading the neighbour's position for every listed pair: the memory floor of
   a loop over the pairs.
-Each is also given per listed pair (ns) and per particle (us). Benchmarks record figures; they
-assert nothing.
+Each is also given per listed pair (ns) and per particle (us). And the heat's sub-step limit
+(cfl_thermal h^2 rho c_p / k) against conduction's own bound 1 / max_a d_a, d_a = |sum_b kappa_ab|
+/ c_p, up to which an explicit sub-step is stable and a convex average of the neighbours.
+Benchmarks record figures; they assert nothing.
 """
 from __future__ import annotations
 
@@ -98,7 +100,7 @@ def main() -> int:
             runs[t].append(json.loads(p.stdout.strip().splitlines()[-1]))
     records = []
     for t, rs in runs.items():
-        rec = {k: rs[0][k] for k in ("particles", "pairs", "support_pairs")}
+        rec = {k: rs[0][k] for k in ("particles", "pairs", "support_pairs", "heat_dt_limit_s", "heat_dt_gershgorin_s") if k in rs[0]}
         rec.update({"threads": t, "to_s": args.to, "dx_m": args.dx, "kernel": args.kernel or "case", "rounds": rs})
         for k in PARTS:
             m = statistics.median(r[k] for r in rs)
@@ -111,6 +113,9 @@ def main() -> int:
             + ", ".join(f"{k[:-2]} {1e3 * rec[k]:.3f} ms ({rec[k[:-2] + '_ns_per_pair']:.1f} ns/pair)" for k in PARTS),
             flush=True,
         )
+        if "heat_dt_gershgorin_s" in rec:
+            print(f"  heat sub-step limit {1e3 * rec['heat_dt_limit_s']:.4f} ms, conduction's own bound (1 / max_a d_a) "
+                  f"{1e3 * rec['heat_dt_gershgorin_s']:.4f} ms ({rec['heat_dt_gershgorin_s'] / rec['heat_dt_limit_s']:.2f} times)", flush=True)
     if args.json:
         write_json(args.json, records)
     return 0

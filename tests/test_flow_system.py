@@ -114,7 +114,9 @@ def test_the_iteration_cost_times_the_solvers_own_factor():
 def test_the_step_cost_times_the_parts_of_a_step():
     """`Simulation.step_cost` (`bench/step_cost.py`) builds the step's lists as a step does: every
     workpiece particle lists its neighbours (at least a few, within the support and the skin),
-    the pairs inside the support are among them, and every time is a positive median."""
+    the pairs inside the support are among them, and every time is a positive median. The heat's
+    sub-step limit lies within conduction's own bound 1 / max_a d_a (stable, and a convex average
+    of the neighbours), at about half of it (2.1 times on the weld at 0.5 mm, bench/RESULTS.md)."""
     case = load_case(WELD, SETS)
     sim = _core.Simulation(core_json(case))
     c = sim.step_cost(3)
@@ -122,3 +124,4 @@ def test_the_step_cost_times_the_parts_of_a_step():
     assert 8 * c["particles"] <= c["support_pairs"] <= c["pairs"]
     for k in ("lists_s", "pair_weights_s", "heat_substep_s", "gather_s"):
         assert 0.0 < c[k] < 10.0, (k, c[k])
+    assert 1.5 < c["heat_dt_gershgorin_s"] / c["heat_dt_limit_s"] < 3.0, (c["heat_dt_limit_s"], c["heat_dt_gershgorin_s"])

@@ -290,13 +290,14 @@ impl Simulation {
     /// The parts of a quasi-static step outside the solves, timed apart on the current state
     /// (`schemes/quasi_static/step_cost.rs`, for `bench/step_cost.py`): a dict of `particles`,
     /// `pairs`, `support_pairs` and the medians over `reps` calls (s) of `lists_s`,
-    /// `pair_weights_s`, `heat_substep_s` and `gather_s`.
+    /// `pair_weights_s`, `heat_substep_s` and `gather_s`, and the heat's sub-step limit
+    /// `heat_dt_limit_s` with the conduction's Gershgorin stability bound `heat_dt_gershgorin_s`.
     #[pyo3(signature = (reps = 30))]
     fn step_cost<'py>(&self, py: Python<'py>, reps: usize) -> PyResult<Bound<'py, PyDict>> {
         let s = &self.inner;
         let c = py.detach(|| step_cost::step_cost(&s.model, &s.state, reps));
         let counts = [("particles", c.particles), ("pairs", c.pairs), ("support_pairs", c.support_pairs)];
-        timing_dict(py, &counts, &[("lists_s", c.lists_s), ("pair_weights_s", c.pair_weights_s), ("heat_substep_s", c.heat_substep_s), ("gather_s", c.gather_s)])
+        timing_dict(py, &counts, &[("lists_s", c.lists_s), ("pair_weights_s", c.pair_weights_s), ("heat_substep_s", c.heat_substep_s), ("gather_s", c.gather_s), ("heat_dt_limit_s", c.heat_dt_limit_s), ("heat_dt_gershgorin_s", c.heat_dt_gershgorin_s)])
     }
 
     /// The checkpoint file's bytes (`checkpoint.rs`), holding `driver` (the driver's record,

@@ -11,6 +11,13 @@
 //! * `gather`: one pass over the listed workpiece pairs that reads the neighbour's position and
 //!   sums it, rows in parallel: the memory floor of any loop over the pairs.
 //!
+//! And two time steps of the heat's explicit conduction: `heat_dt_limit_s`, the sub-step limit
+//! the scheme uses (cfl_thermal h^2 rho c_p / k, `heat::substeps`), and `heat_dt_gershgorin_s`,
+//! 1 / max_a d_a with d_a = |sum_b kappa_ab| / c_p the rate at which conduction alone relaxes
+//! particle a. The conduction operator's eigenvalues are real (it is symmetric in the mass
+//! weighting) and lie in the Gershgorin discs [-2 d_a, 0], so forward Euler is stable for every
+//! sub-step up to `heat_dt_gershgorin_s`.
+//!
 //! Per pair and per particle figures follow from `pairs` (listed workpiece pairs, skin included),
 //! `support_pairs` (those inside the support) and `particles`.
 use rayon::prelude::*;
@@ -31,6 +38,8 @@ pub struct StepCost {
     pub pair_weights_s: f64,
     pub heat_substep_s: f64,
     pub gather_s: f64,
+    pub heat_dt_limit_s: f64,
+    pub heat_dt_gershgorin_s: f64,
 }
 
 fn median(mut t: Vec<f64>) -> f64 {
@@ -93,5 +102,13 @@ pub fn step_cost(model: &Model, st: &State, reps: usize) -> StepCost {
             })
             .collect(),
     );
-    StepCost { particles: st.work.len(), pairs: ww.total(), support_pairs, lists_s, pair_weights_s, heat_substep_s, gather_s }
+    let cp = model.work_thermal.specific_heat;
+    let rate_max = (0..st.work.len())
+        .map(|a| {
+            let (lo, hi) = (ww.offsets[a] as usize, ww.offsets[a + 1] as usize);
+            w.kappa.get(lo..hi).map_or(0.0, |k| k.iter().sum::<f64>().abs() / cp)
+        })
+        .fold(0.0f64, f64::max);
+    let heat_dt_gershgorin_s = if rate_max > 0.0 { 1.0 / rate_max } else { f64::INFINITY };
+    StepCost { particles: st.work.len(), pairs: ww.total(), support_pairs, lists_s, pair_weights_s, heat_substep_s, gather_s, heat_dt_limit_s: dt, heat_dt_gershgorin_s }
 }
