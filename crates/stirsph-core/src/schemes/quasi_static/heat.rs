@@ -32,42 +32,6 @@ use super::tool_heat::{tool_rates, work_from_tool, ToolHeat};
 use super::wall_layer::{self, WallHeat};
 use crate::vec2::V2;
 
-/// The fastest rate (1/s) at which conduction alone relaxes a particle: max over the workpiece's
-/// rows of d_a = |sum_b kappa_ab| / c_p (its own pairs `kappa` over `ww`, the global thermal
-/// model's `fixed` pairs, the tool's pairs) and over a conducting tool's rows. A sub-step
-/// ds <= 1 / d_max makes every conduction update a convex average of the neighbours (EXPERIMENT,
-/// reverted: bench/RESULTS.md, "Longer heat sub-steps, tried and rejected").
-pub fn relaxation_rate_max(model: &Model, ww: &NeighborList, kappa: &[f64], fixed: Option<(&NeighborList, &[f64])>, tool: Option<&ToolStep>) -> f64 {
-    let row_sum = |l: &NeighborList, k: &[f64], a: usize| -> f64 { k[l.offsets[a] as usize..l.offsets[a + 1] as usize].iter().sum::<f64>().abs() };
-    let cp = model.work_thermal.specific_heat;
-    let work = (0..ww.rows())
-        .into_par_iter()
-        .map(|a| {
-            let mut d = if kappa.is_empty() { 0.0 } else { row_sum(ww, kappa, a) };
-            if let Some((l, k)) = fixed {
-                d += row_sum(l, k, a);
-            }
-            if let Some(t) = tool {
-                d += row_sum(&t.nb.wt, &t.c.wt, a);
-            }
-            d / cp
-        })
-        .reduce(|| 0.0, f64::max);
-    let tool_rate = match (tool, model.tool_thermal) {
-        (Some(t), Some(th)) => (0..t.set.len())
-            .into_par_iter()
-            .map(|b| (row_sum(&t.nb.tw, &t.c.tw, b) + if t.c.tt.is_empty() { 0.0 } else { row_sum(&t.nb.tt, &t.c.tt, b) }) / th.specific_heat)
-            .reduce(|| 0.0, f64::max),
-        _ => 0.0,
-    };
-    work.max(tool_rate)
-}
-
-/// Number of sub-steps for a step dt: the least n with dt / n <= 1 / d_max, and at least one.
-pub fn substeps_for_rate(rate_max: f64, dt: f64) -> usize {
-    ((dt * rate_max).ceil() as usize).max(1)
-}
-
 /// Number of sub-steps for a step dt (the workpiece's and a conducting tool's diffusion limits).
 pub fn substeps(model: &Model, dt: f64) -> usize {
     let lim = [Some(model.work_thermal), model.tool_thermal]
@@ -112,7 +76,7 @@ pub struct HeatStep {
 /// `global_thermal.rs`), summed after those of `ww`.
 #[allow(clippy::too_many_arguments)]
 pub fn advance_heat(model: &Model, work: &mut ParticleSet, ww: &NeighborList, kappa: &[f64], fixed: Option<(&NeighborList, &[f64])>, q: &[f64], mu_ref: &[f64], wall: &WallHeat, pin: Option<(V2, f64)>, mut tool: Option<ToolStep>, dt: f64) -> HeatStep {
-    let n = substeps_for_rate(relaxation_rate_max(model, ww, kappa, fixed, tool.as_ref()), dt);
+    let n = substeps(model, dt);
     let ds = dt / n as f64;
     let th = model.work_thermal;
     let law = &model.law;
