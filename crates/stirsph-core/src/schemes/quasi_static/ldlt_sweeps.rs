@@ -54,7 +54,7 @@ pub struct SweepPlan {
     tasks: Vec<Vec<Vec<usize>>>,
     /// Per level, per task: its own supernodes, ascending (the backward sweep's).
     own: Vec<Vec<Vec<usize>>>,
-    /// Per supernode: its level (`levels()` for the top) and its task in that level.
+    /// Per supernode: its level (LEVELS for the top) and its task in that level.
     level: Vec<usize>,
     task: Vec<usize>,
     /// Per supernode s and level k >= level[s]: the position in s's pattern of its first row of
